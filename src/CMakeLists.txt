@@ -1,0 +1,56 @@
+# quadlasso::quadlasso — the algorithm and the file formats; no Gmsh dependency.
+add_library(quadlasso
+  quadlasso/core/quad_mesh.cpp
+  quadlasso/core/quality.cpp
+  quadlasso/core/validity.cpp
+  quadlasso/core/classify.cpp
+  quadlasso/core/geometry.cpp
+  quadlasso/dual/chords.cpp
+  quadlasso/history/journal.cpp
+  quadlasso/ops/collapse.cpp
+  quadlasso/ops/pull_chord.cpp
+  quadlasso/ops/doublet.cpp
+  quadlasso/ops/face_close.cpp
+  quadlasso/ops/edge_swap.cpp
+  quadlasso/ops/face_open.cpp
+  quadlasso/ops/corner_template.cpp
+  quadlasso/io/atomic_file.cpp
+  quadlasso/io/msh_model.cpp
+  quadlasso/io/msh_reader.cpp
+  quadlasso/io/msh_writer.cpp
+  quadlasso/io/msh_convert.cpp
+  quadlasso/report/svg.cpp
+)
+add_library(quadlasso::quadlasso ALIAS quadlasso)
+target_include_directories(quadlasso PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(quadlasso PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+quadlasso_warnings(quadlasso)
+
+# quadlasso::gmsh — the only code that includes gmsh.h: meshing, exact geometry, size fields.
+add_library(quadlasso_gmsh
+  quadlasso/gmsh/gmsh_session.cpp
+  quadlasso/gmsh/mesher.cpp
+)
+add_library(quadlasso::gmsh ALIAS quadlasso_gmsh)
+set_target_properties(quadlasso_gmsh PROPERTIES EXPORT_NAME gmsh)
+target_include_directories(quadlasso_gmsh PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(quadlasso_gmsh PUBLIC quadlasso PRIVATE Gmsh::gmsh)
+quadlasso_warnings(quadlasso_gmsh)
+
+# The command-line tool.
+add_executable(quadlasso_cli
+  cli/main.cpp
+  cli/common.cpp
+  cli/cmd_mesh.cpp
+  cli/cmd_quality.cpp
+  cli/cmd_check.cpp
+  cli/cmd_chords.cpp
+  cli/cmd_render.cpp
+)
+set_target_properties(quadlasso_cli PROPERTIES OUTPUT_NAME quadlasso RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(quadlasso_cli PRIVATE quadlasso quadlasso_gmsh CLI11::CLI11)
+quadlasso_warnings(quadlasso_cli)

@@ -1,0 +1,73 @@
+//! `quadlasso quality IN.msh [--json]`: quality statistics of a quad mesh.
+
+#include <fmt/format.h>
+
+#include <nlohmann/json.hpp>
+
+#include "common.h"
+#include "quadlasso/core/quality.h"
+
+namespace quadlasso::cli {
+
+namespace {
+struct QualityArgs {
+  std::string in;
+  bool json = false;
+};
+
+nlohmann::json to_json(const QualitySummary& q) {
+  nlohmann::json j;
+  j["quads"] = q.quads;
+  j["nodes"] = q.nodes;
+  j["min_scaled_jacobian"] = q.min_scaled_jacobian;
+  j["mean_scaled_jacobian"] = q.mean_scaled_jacobian;
+  j["inverted"] = q.inverted;
+  j["min_shape"] = q.min_shape;
+  j["mean_shape"] = q.mean_shape;
+  j["max_condition"] = q.max_condition;
+  j["min_angle_deg"] = q.min_angle_deg;
+  j["max_angle_deg"] = q.max_angle_deg;
+  j["max_aspect_ratio"] = q.max_aspect_ratio;
+  j["area"] = q.area;
+  nlohmann::json val = nlohmann::json::object();
+  for (auto& [k, n] : q.valence) val[std::to_string(k)] = n;
+  j["valence"] = val;
+  j["scaled_jacobian_histogram"] = q.sj_histogram;
+  return j;
+}
+}  // namespace
+
+Command register_quality(CLI::App& app, const GlobalOptions&) {
+  auto args = std::make_shared<QualityArgs>();
+  CLI::App* cmd = app.add_subcommand("quality", "quality statistics of a quad mesh (Verdict metrics, signed)");
+  cmd->add_option("mesh", args->in, "the .msh to measure")->required();
+  cmd->add_flag("--json", args->json, "one JSON object on stdout");
+  cmd->footer("Example: quadlasso quality disk.msh --json");
+  return {cmd, [args]() {
+    const MshDocument doc = load_mesh(args->in);
+    const QualitySummary q = summarize_quality(doc.mesh);
+    if (args->json) {
+      fmt::print("{}\n", to_json(q).dump(2));
+      return 0;
+    }
+    fmt::print("{}\n", args->in);
+    fmt::print("  quads                 {}\n", q.quads);
+    fmt::print("  nodes                 {}\n", q.nodes);
+    fmt::print("  scaled Jacobian       min {}  mean {}\n", num(q.min_scaled_jacobian), num(q.mean_scaled_jacobian));
+    fmt::print("  inverted quads        {}\n", q.inverted);
+    fmt::print("  shape                 min {}  mean {}\n", num(q.min_shape), num(q.mean_shape));
+    fmt::print("  condition             max {}\n", num(q.max_condition));
+    fmt::print("  angles (degrees)      min {}  max {}\n", num(q.min_angle_deg, 1), num(q.max_angle_deg, 1));
+    fmt::print("  aspect ratio          max {}\n", num(q.max_aspect_ratio));
+    fmt::print("  area                  {}\n", fmt::format("{:.6g}", q.area));
+    std::string val;
+    for (auto& [k, n] : q.valence) val += fmt::format(" {}:{}", k, n);
+    fmt::print("  interior valence     {}\n", val.empty() ? " none" : val);
+    std::string hist;
+    for (std::size_t i = 0; i < q.sj_histogram.size(); ++i) hist += fmt::format(" {}", q.sj_histogram[i]);
+    fmt::print("  scaled Jacobian bins {}  (tenths from 0 to 1)\n", hist);
+    return 0;
+  }};
+}
+
+}  // namespace quadlasso::cli

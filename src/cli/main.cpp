@@ -1,0 +1,82 @@
+//! The `quadlasso` command: a thin shell over the library, one file per subcommand.
+
+#include <unistd.h>
+
+#include <csignal>
+#include <cstring>
+#include <exception>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "common.h"
+#include "quadlasso/core/errors.h"
+#include "quadlasso/io/atomic_file.h"
+
+namespace {
+
+extern "C" void on_signal(int sig) {
+  // Only async-signal-safe calls here: remove temporaries, say why, leave.
+  quadlasso::remove_all_temporaries();
+  const char* msg = sig == SIGINT ? "quadlasso: interrupted (SIGINT); no output written\n"
+                                  : "quadlasso: terminated (SIGTERM); no output written\n";
+  ssize_t rc = ::write(STDERR_FILENO, msg, std::strlen(msg));
+  (void)rc;
+  ::_exit(static_cast<int>(quadlasso::ExitCode::interrupted));
+}
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace quadlasso;
+  install_signal_handlers();
+  CLI::App app{"quadlasso: local coarsening of conformal all-quadrilateral meshes (Gmsh .msh)"};
+  app.set_version_flag("--version", "quadlasso 0.1.0");
+  app.require_subcommand(1);
+  app.fallthrough();  // global flags such as --quiet also after the subcommand
+  app.footer("Run `quadlasso COMMAND --help` for a command's options and an example.");
+  cli::GlobalOptions global;
+  app.add_flag("-q,--quiet", global.quiet, "no progress or warnings on stderr");
+
+  std::vector<cli::Command> commands;
+  for (cli::Registrar reg : {&cli::register_mesh, &cli::register_quality, &cli::register_check, &cli::register_chords,
+                              &cli::register_render})
+    commands.push_back(reg(app, global));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    fmt::print(stderr, "quadlasso: error: {} (see quadlasso --help)\n", what);
+    return static_cast<int>(ExitCode::usage);
+  }
+
+  try {
+    for (const cli::Command& c : commands)
+      if (c.app->parsed()) return c.run();
+    return static_cast<int>(ExitCode::usage);
+  } catch (const Error& e) {
+    fmt::print(stderr, "quadlasso: error: {}\n", e.what());
+    return static_cast<int>(e.code());
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "quadlasso: error: out of memory\n");
+    return static_cast<int>(ExitCode::internal);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "quadlasso: internal error: {}\n", e.what());
+    return static_cast<int>(ExitCode::internal);
+  }
+}

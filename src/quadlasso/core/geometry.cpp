@@ -1,0 +1,71 @@
+#include "quadlasso/core/geometry.h"
+
+#include <algorithm>
+#include <set>
+
+namespace quadlasso {
+
+PolylineGeometry::PolylineGeometry(const QuadMesh& m) {
+  // Candidate edges: line elements (by their curve), then boundary and interface edges.
+  std::map<int, std::set<std::pair<std::uint32_t, std::uint32_t>>> edges;
+  for (std::size_t i = 0; i < m.line_capacity(); ++i) {
+    const Line l(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(l)) continue;
+    auto [a, b] = m.line_nodes(l);
+    edges[m.curve(l)].insert(std::minmax(a.idx(), b.idx()));
+  }
+  auto on_curve = [&](Node v, int& curve) {
+    const NodeClass& c = m.classification(v);
+    if (c.dim != GeomDim::curve) return false;
+    curve = c.entity;
+    return true;
+  };
+  for (std::size_t qi = 0; qi < m.quad_capacity(); ++qi) {
+    const Quad q(static_cast<std::uint32_t>(qi));
+    if (m.is_deleted(q)) continue;
+    for (int k = 0; k < 4; ++k) {
+      const HalfEdge h = half_edge(q, k);
+      const HalfEdge t = m.twin(h);
+      if (t.is_valid() && (t < h || m.surface(quad_of(t)) == m.surface(q))) continue;
+      const Node a = m.from(h), b = m.to(h);
+      int ca = -1, cb = -1;
+      const bool ia = on_curve(a, ca), ib = on_curve(b, cb);
+      int curve = -1;
+      if (ia && ib && ca == cb) curve = ca;
+      else if (ia && !ib && m.classification(b).dim == GeomDim::point && m.curve_has_point(ca, m.classification(b).entity)) curve = ca;
+      else if (ib && !ia && m.classification(a).dim == GeomDim::point && m.curve_has_point(cb, m.classification(a).entity)) curve = cb;
+      if (curve >= 0) edges[curve].insert(std::minmax(a.idx(), b.idx()));
+    }
+  }
+  for (auto& [curve, set] : edges) {
+    std::vector<Segment>& segs = curves_[curve];
+    for (auto [a, b] : set) segs.push_back({m.position(Node(a)), m.position(Node(b))});
+  }
+}
+
+std::size_t PolylineGeometry::segments(int curve) const {
+  auto it = curves_.find(curve);
+  return it == curves_.end() ? 0 : it->second.size();
+}
+
+CurvePoint PolylineGeometry::project_to_curve(int curve, const Vec3& p) const {
+  CurvePoint best;
+  best.p = p;
+  auto it = curves_.find(curve);
+  if (it == curves_.end() || it->second.empty()) return best;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const Segment& s : it->second) {
+    const Vec3 ab = s.b - s.a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0 ? std::clamp((p - s.a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const Vec3 q = s.a + t * ab;
+    const double d = (q - p).squaredNorm();
+    if (d < best_d) {
+      best_d = d;
+      best.p = q;
+    }
+  }
+  return best;
+}
+
+}  // namespace quadlasso

@@ -1,0 +1,49 @@
+#pragma once
+//! \file geometry.h
+//! What the algorithm needs to know about the model's geometry, behind a small interface: the
+//! coarsening core never includes gmsh.h. `gmsh/` implements it exactly from a .geo model; the
+//! polyline fallback here uses the input mesh's own curve edges, so nodes that slide along a curve
+//! stay on the curve as the input mesh discretised it.
+
+#include <limits>
+#include <map>
+#include <vector>
+
+#include "quadlasso/core/quad_mesh.h"
+
+namespace quadlasso {
+
+struct CurvePoint {
+  Vec3 p = Vec3::Zero();
+  double u = std::numeric_limits<double>::quiet_NaN();  //!< the curve's parameter at p
+};
+
+class Geometry {
+ public:
+  virtual ~Geometry() = default;
+  //! The point of model curve `curve` closest to p. Returns p itself (u NaN) when the curve is
+  //! unknown.
+  virtual CurvePoint project_to_curve(int curve, const Vec3& p) const = 0;
+  //! Whether parameters returned by project_to_curve are the model's own (written to files).
+  virtual bool exact() const = 0;
+};
+
+//! Curves as the polylines of the input mesh: each curve's line elements, and the boundary or
+//! interface edges whose nodes lie on it. It knows no parametrisation: projected points carry
+//! no parameter (u is NaN), so moved curve nodes are written without one.
+class PolylineGeometry : public Geometry {
+ public:
+  explicit PolylineGeometry(const QuadMesh& m);
+  CurvePoint project_to_curve(int curve, const Vec3& p) const override;
+  bool exact() const override { return false; }
+  //! Segments known for a curve (for tests).
+  std::size_t segments(int curve) const;
+
+ private:
+  struct Segment {
+    Vec3 a, b;
+  };
+  std::map<int, std::vector<Segment>> curves_;
+};
+
+}  // namespace quadlasso

@@ -1,0 +1,683 @@
+#include "quadlasso/core/quad_mesh.h"
+
+#include <algorithm>
+#include <cassert>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <fmt/format.h>
+
+namespace quadlasso {
+
+namespace {
+
+constexpr std::uint64_t edge_key(Node a, Node b) {
+  return (static_cast<std::uint64_t>(a.idx()) << 32) | b.idx();
+}
+
+// Guards loops that walk around a node against corrupted connectivity (never hit on valid meshes).
+constexpr int kMaxFan = 1 << 16;
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------- building
+
+Node QuadMesh::add_node(const Vec3& p, std::size_t tag, NodeClass c) { return raw_add_node(p, tag, c); }
+
+Quad QuadMesh::add_quad(const std::array<Node, 4>& corners, int surface, std::size_t tag) {
+  surfaces_.try_emplace(surface);
+  return raw_add_quad(corners, surface, tag);
+}
+
+Line QuadMesh::add_line(Node a, Node b, int curve, std::size_t tag) { return raw_add_line(a, b, curve, tag); }
+
+void QuadMesh::set_curve_points(int curve, std::vector<int> points) {
+  std::sort(points.begin(), points.end());
+  curve_points_[curve] = std::move(points);
+}
+
+void QuadMesh::add_model_point(int point) {
+  auto it = std::lower_bound(model_points_.begin(), model_points_.end(), point);
+  if (it == model_points_.end() || *it != point) model_points_.insert(it, point);
+}
+
+bool QuadMesh::curve_has_point(int curve, int point) const {
+  auto it = curve_points_.find(curve);
+  if (it == curve_points_.end()) return false;
+  return std::binary_search(it->second.begin(), it->second.end(), point);
+}
+
+bool QuadMesh::is_model_point(int point) const {
+  return std::binary_search(model_points_.begin(), model_points_.end(), point);
+}
+
+const SurfaceInfo& QuadMesh::surface_info(int surface) const {
+  static const SurfaceInfo fallback{};
+  auto it = surfaces_.find(surface);
+  return it == surfaces_.end() ? fallback : it->second;
+}
+
+std::vector<BuildProblem> QuadMesh::finalize() {
+  std::vector<BuildProblem> problems;
+  for (std::size_t q = 0; q < quad_capacity(); ++q) {
+    if (quad_deleted_[q]) continue;
+    const Node* c = &corner_[q * 4];
+    bool repeated = false;
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) repeated |= (c[i] == c[j]);
+    if (repeated)
+      problems.push_back({BuildProblem::Kind::degenerate_quad, {quad_tag_[q]},
+                          fmt::format("quad {} repeats a node", quad_tag_[q])});
+  }
+  orient_surfaces(problems);
+  link_all_twins(problems);
+  update_surface_normals();
+  compute_all_canonical_out();
+  finalized_ = true;
+  return problems;
+}
+
+namespace {
+
+// Outgoing half-edges grouped by their start node (compressed rows), for building connectivity.
+struct OutTable {
+  std::vector<std::uint32_t> start;  // size n_nodes + 1
+  std::vector<std::uint32_t> he;     // half-edge indices
+};
+
+}  // namespace
+
+void QuadMesh::orient_surfaces(std::vector<BuildProblem>& problems) {
+  // Per edge, compare the directions in which neighbouring quads run along it. Within a surface
+  // the two must be opposite; across surfaces, equal directions mean one surface must be flipped.
+  const std::size_t nn = node_capacity();
+  OutTable t;
+  t.start.assign(nn + 1, 0);
+  for (std::size_t h = 0; h < corner_.size(); ++h)
+    if (!quad_deleted_[h / 4]) ++t.start[corner_[h].idx() + 1];
+  std::partial_sum(t.start.begin(), t.start.end(), t.start.begin());
+  t.he.resize(t.start.back());
+  std::vector<std::uint32_t> fill(t.start.begin(), t.start.end() - 1);
+  for (std::size_t h = 0; h < corner_.size(); ++h)
+    if (!quad_deleted_[h / 4]) t.he[fill[corner_[h].idx()]++] = static_cast<std::uint32_t>(h);
+
+  // surface adjacency constraints: (s1, s2, same_direction)
+  std::map<int, int> sindex;
+  std::vector<int> stags;
+  for (auto& [s, info] : surfaces_) {
+    sindex[s] = static_cast<int>(stags.size());
+    stags.push_back(s);
+  }
+  const int ns = static_cast<int>(stags.size());
+  std::vector<std::vector<std::pair<int, bool>>> adj(ns);
+  std::set<std::pair<std::size_t, std::size_t>> reported;
+  for (std::size_t h = 0; h < corner_.size(); ++h) {
+    if (quad_deleted_[h / 4]) continue;
+    const Node a = corner_[h];
+    const Node b = corner_[next(HalfEdge(static_cast<std::uint32_t>(h))).idx()];
+    if (a == b) continue;
+    const int sa = sindex[quad_surface_[h / 4]];
+    for (std::uint32_t k = t.start[a.idx()]; k < t.start[a.idx() + 1]; ++k) {
+      const std::uint32_t g = t.he[k];
+      if (g <= h) continue;  // each same-direction pair once
+      if (corner_[next(HalfEdge(g)).idx()] != b) continue;
+      const int sg = sindex[quad_surface_[g / 4]];
+      if (sg == sa) {
+        const std::pair<std::size_t, std::size_t> key = std::minmax(quad_tag_[h / 4], quad_tag_[g / 4]);
+        if (reported.insert(key).second)
+          problems.push_back({BuildProblem::Kind::orientation, {key.first, key.second},
+                              fmt::format("quads {} and {} of surface {} run the same way along edge {}-{} "
+                                          "(inconsistent orientation)",
+                                          key.first, key.second, quad_surface_[h / 4], node_tag_[a.idx()],
+                                          node_tag_[b.idx()])});
+      } else {
+        adj[sa].push_back({sg, true});
+        adj[sg].push_back({sa, true});
+      }
+    }
+    for (std::uint32_t k = t.start[b.idx()]; k < t.start[b.idx() + 1]; ++k) {
+      const std::uint32_t g = t.he[k];
+      if (corner_[next(HalfEdge(g)).idx()] != a) continue;
+      const int sg = sindex[quad_surface_[g / 4]];
+      if (sg != sa && h < g) {
+        adj[sa].push_back({sg, false});
+        adj[sg].push_back({sa, false});
+      }
+    }
+  }
+  // Breadth-first propagation of flips, the lowest surface tag of each component unflipped.
+  std::vector<int> flip(ns, -1);
+  for (int s0 = 0; s0 < ns; ++s0) {
+    if (flip[s0] >= 0) continue;
+    flip[s0] = 0;
+    std::queue<int> todo;
+    todo.push(s0);
+    while (!todo.empty()) {
+      int s = todo.front();
+      todo.pop();
+      for (auto [o, same] : adj[s]) {
+        const int want = same ? 1 - flip[s] : flip[s];
+        if (flip[o] < 0) {
+          flip[o] = want;
+          todo.push(o);
+        } else if (flip[o] != want) {
+          const std::pair<int, int> key = std::minmax(stags[s], stags[o]);
+          if (reported.insert({static_cast<std::size_t>(-1) - key.first, static_cast<std::size_t>(key.second)})
+                  .second)
+            problems.push_back({BuildProblem::Kind::surface_orientation_conflict, {},
+                                fmt::format("surfaces {} and {} cannot be oriented consistently", key.first,
+                                            key.second)});
+        }
+      }
+    }
+  }
+  for (int s = 0; s < ns; ++s) {
+    SurfaceInfo& info = surfaces_[stags[s]];
+    const bool want = flip[s] == 1;
+    if (info.flipped == want) continue;
+    info.flipped = want;
+    for (std::size_t q = 0; q < quad_capacity(); ++q)
+      if (quad_surface_[q] == stags[s]) std::swap(corner_[q * 4 + 1], corner_[q * 4 + 3]);
+  }
+}
+
+void QuadMesh::link_all_twins(std::vector<BuildProblem>& problems) {
+  const std::size_t nn = node_capacity();
+  OutTable t;
+  t.start.assign(nn + 1, 0);
+  for (std::size_t h = 0; h < corner_.size(); ++h)
+    if (!quad_deleted_[h / 4]) ++t.start[corner_[h].idx() + 1];
+  std::partial_sum(t.start.begin(), t.start.end(), t.start.begin());
+  t.he.resize(t.start.back());
+  std::vector<std::uint32_t> fill(t.start.begin(), t.start.end() - 1);
+  for (std::size_t h = 0; h < corner_.size(); ++h)
+    if (!quad_deleted_[h / 4]) t.he[fill[corner_[h].idx()]++] = static_cast<std::uint32_t>(h);
+
+  std::fill(twin_.begin(), twin_.end(), HalfEdge());
+  std::unordered_set<std::uint64_t> reported;
+  for (std::size_t h = 0; h < corner_.size(); ++h) {
+    if (quad_deleted_[h / 4]) continue;
+    const Node a = corner_[h];
+    const Node b = corner_[next(HalfEdge(static_cast<std::uint32_t>(h))).idx()];
+    if (a == b) continue;
+    int n_same = 0, n_rev = 0;
+    std::uint32_t rev = 0;
+    for (std::uint32_t k = t.start[a.idx()]; k < t.start[a.idx() + 1]; ++k)
+      n_same += corner_[next(HalfEdge(t.he[k])).idx()] == b;
+    for (std::uint32_t k = t.start[b.idx()]; k < t.start[b.idx() + 1]; ++k)
+      if (corner_[next(HalfEdge(t.he[k])).idx()] == a) {
+        ++n_rev;
+        rev = t.he[k];
+      }
+    if (n_same == 1 && n_rev == 1) {
+      twin_[h] = HalfEdge(rev);
+    } else if (n_same + n_rev > 2) {
+      const std::uint64_t key = edge_key(std::min(a, b), std::max(a, b));
+      if (reported.insert(key).second) {
+        std::vector<std::size_t> tags;
+        for (Node s : {a, b}) {
+          Node e = s == a ? b : a;
+          for (std::uint32_t k = t.start[s.idx()]; k < t.start[s.idx() + 1]; ++k)
+            if (corner_[next(HalfEdge(t.he[k])).idx()] == e) tags.push_back(quad_tag_[t.he[k] / 4]);
+        }
+        std::sort(tags.begin(), tags.end());
+        problems.push_back({BuildProblem::Kind::nonmanifold_edge, tags,
+                            fmt::format("edge {}-{} is used by {} quads", node_tag_[a.idx()], node_tag_[b.idx()],
+                                        n_same + n_rev)});
+      }
+    }
+  }
+}
+
+void QuadMesh::update_surface_normals() {
+  std::map<int, Vec3> sum;
+  std::map<int, Vec3> centre;
+  std::map<int, std::size_t> count;
+  for (auto& [s, info] : surfaces_) {
+    sum[s] = Vec3::Zero();
+    centre[s] = Vec3::Zero();
+    count[s] = 0;
+  }
+  for (std::size_t q = 0; q < quad_capacity(); ++q) {
+    if (quad_deleted_[q]) continue;
+    const int s = quad_surface_[q];
+    const Vec3& p0 = pos_[corner_[q * 4].idx()];
+    const Vec3& p1 = pos_[corner_[q * 4 + 1].idx()];
+    const Vec3& p2 = pos_[corner_[q * 4 + 2].idx()];
+    const Vec3& p3 = pos_[corner_[q * 4 + 3].idx()];
+    sum[s] += 0.5 * (p2 - p0).cross(p3 - p1);
+    centre[s] += 0.25 * (p0 + p1 + p2 + p3);
+    ++count[s];
+  }
+  for (auto& [s, info] : surfaces_) {
+    if (count[s] == 0) continue;
+    const double len = sum[s].norm();
+    if (len > 0) info.normal = sum[s] / len;
+    centre[s] /= static_cast<double>(count[s]);
+  }
+  // Planarity: the largest distance of a corner from the plane through the centre.
+  std::map<int, double> err;
+  std::map<int, Eigen::AlignedBox3d> box;
+  for (std::size_t q = 0; q < quad_capacity(); ++q) {
+    if (quad_deleted_[q]) continue;
+    const int s = quad_surface_[q];
+    const SurfaceInfo& info = surfaces_[s];
+    for (int i = 0; i < 4; ++i) {
+      const Vec3& p = pos_[corner_[q * 4 + static_cast<unsigned>(i)].idx()];
+      err[s] = std::max(err[s], std::abs((p - centre[s]).dot(info.normal)));
+      box[s].extend(p);
+    }
+  }
+  for (auto& [s, info] : surfaces_) {
+    if (count[s] == 0) continue;
+    info.planarity_error = err[s];
+    const double diag = box[s].diagonal().norm();
+    info.planar = err[s] <= 1e-7 * std::max(diag, 1e-300);
+  }
+}
+
+void QuadMesh::compute_all_canonical_out() {
+  std::fill(node_he_.begin(), node_he_.end(), HalfEdge());
+  std::vector<std::uint8_t> has_boundary(node_capacity(), 0);
+  for (std::size_t h = 0; h < corner_.size(); ++h) {
+    if (quad_deleted_[h / 4]) continue;
+    const std::uint32_t v = corner_[h].idx();
+    const bool b = !twin_[h].is_valid();
+    if (!node_he_[v].is_valid() || (b && !has_boundary[v])) {
+      node_he_[v] = HalfEdge(static_cast<std::uint32_t>(h));
+      has_boundary[v] = b;
+    }
+  }
+}
+
+void QuadMesh::compute_canonical_out(Node v, HalfEdge any_out) {
+  if (!any_out.is_valid()) {
+    node_he_[v.idx()] = HalfEdge();
+    return;
+  }
+  HalfEdge h = any_out, best = any_out;
+  for (int guard = 0; guard < kMaxFan; ++guard) {
+    if (!twin(h).is_valid()) {  // the boundary outgoing half-edge of this fan
+      node_he_[v.idx()] = h;
+      return;
+    }
+    if (h < best) best = h;
+    h = cw_rotated(h);
+    if (h == any_out) break;
+  }
+  node_he_[v.idx()] = best;
+}
+
+// ---------------------------------------------------------------------------------- queries
+
+bool QuadMesh::is_boundary(Node v) const {
+  const HalfEdge h = node_he_[v.idx()];
+  return h.is_valid() && !twin_[h.idx()].is_valid();
+}
+
+void QuadMesh::outgoing(Node v, std::vector<HalfEdge>& out) const {
+  out.clear();
+  const HalfEdge start = node_he_[v.idx()];
+  if (!start.is_valid()) return;
+  HalfEdge h = start;
+  for (int guard = 0; guard < kMaxFan; ++guard) {
+    out.push_back(h);
+    h = ccw_rotated(h);
+    if (!h.is_valid() || h == start) return;
+  }
+}
+
+int QuadMesh::valence(Node v) const {
+  const HalfEdge start = node_he_[v.idx()];
+  if (!start.is_valid()) return 0;
+  int n = 0;
+  HalfEdge h = start;
+  for (int guard = 0; guard < kMaxFan; ++guard) {
+    ++n;
+    h = ccw_rotated(h);
+    if (!h.is_valid() || h == start) break;
+  }
+  return n;
+}
+
+void QuadMesh::quads_around(Node v, std::vector<Quad>& out) const {
+  out.clear();
+  const HalfEdge start = node_he_[v.idx()];
+  if (!start.is_valid()) return;
+  HalfEdge h = start;
+  for (int guard = 0; guard < kMaxFan; ++guard) {
+    out.push_back(quad_of(h));
+    h = ccw_rotated(h);
+    if (!h.is_valid() || h == start) return;
+  }
+}
+
+void QuadMesh::neighbours(Node v, std::vector<Node>& out) const {
+  out.clear();
+  const HalfEdge start = node_he_[v.idx()];
+  if (!start.is_valid()) return;
+  HalfEdge h = start, last = start;
+  for (int guard = 0; guard < kMaxFan; ++guard) {
+    out.push_back(to(h));
+    last = h;
+    h = ccw_rotated(h);
+    if (!h.is_valid()) {
+      out.push_back(from(prev(last)));
+      return;
+    }
+    if (h == start) return;
+  }
+}
+
+std::array<Node, 4> QuadMesh::corners(Quad q) const {
+  const Node* c = &corner_[q.idx() * 4];
+  return {c[0], c[1], c[2], c[3]};
+}
+
+std::array<Node, 4> QuadMesh::file_corners(Quad q) const {
+  const Node* c = &corner_[q.idx() * 4];
+  if (surface_info(quad_surface_[q.idx()]).flipped) return {c[0], c[3], c[2], c[1]};
+  return {c[0], c[1], c[2], c[3]};
+}
+
+std::array<Vec3, 4> QuadMesh::points(Quad q) const {
+  const Node* c = &corner_[q.idx() * 4];
+  return {pos_[c[0].idx()], pos_[c[1].idx()], pos_[c[2].idx()], pos_[c[3].idx()]};
+}
+
+const Vec3& QuadMesh::normal(Quad q) const { return surface_info(quad_surface_[q.idx()]).normal; }
+
+double QuadMesh::area(Quad q) const {
+  const auto p = points(q);
+  return 0.5 * (p[2] - p[0]).cross(p[3] - p[1]).dot(normal(q));
+}
+
+Vec3 QuadMesh::centroid(Quad q) const {
+  const auto p = points(q);
+  return 0.25 * (p[0] + p[1] + p[2] + p[3]);
+}
+
+HalfEdge QuadMesh::find_half_edge(Quad q, Node a, Node b) const {
+  for (int i = 0; i < 4; ++i) {
+    HalfEdge h = half_edge(q, i);
+    if (from(h) == a && to(h) == b) return h;
+  }
+  return {};
+}
+
+HalfEdge QuadMesh::find_half_edge(Node a, Node b) const {
+  const HalfEdge start = node_he_[a.idx()];
+  if (!start.is_valid()) return {};
+  HalfEdge h = start;
+  for (int guard = 0; guard < kMaxFan; ++guard) {
+    if (to(h) == b) return h;
+    h = ccw_rotated(h);
+    if (!h.is_valid() || h == start) return {};
+  }
+  return {};
+}
+
+// ---------------------------------------------------------------------------------- raw edits
+
+Node QuadMesh::raw_add_node(const Vec3& p, std::size_t tag, NodeClass c) {
+  pos_.push_back(p);
+  node_tag_.push_back(tag);
+  node_class_.push_back(c);
+  node_he_.push_back(HalfEdge());
+  node_deleted_.push_back(0);
+  ++n_live_nodes_;
+  max_node_tag_ = std::max(max_node_tag_, tag);
+  return Node(static_cast<std::uint32_t>(pos_.size() - 1));
+}
+
+void QuadMesh::raw_pop_node() {
+  assert(!pos_.empty());
+  if (!node_deleted_.back()) --n_live_nodes_;
+  pos_.pop_back();
+  node_tag_.pop_back();
+  node_class_.pop_back();
+  node_he_.pop_back();
+  node_deleted_.pop_back();
+}
+
+void QuadMesh::raw_set_node_deleted(Node v, bool deleted) {
+  std::uint8_t& f = node_deleted_[v.idx()];
+  if (f == static_cast<std::uint8_t>(deleted)) return;
+  f = deleted;
+  if (deleted) {
+    --n_live_nodes_;
+    node_he_[v.idx()] = HalfEdge();
+  } else {
+    ++n_live_nodes_;
+  }
+}
+
+Quad QuadMesh::raw_add_quad(const std::array<Node, 4>& corners, int surface, std::size_t tag) {
+  for (Node c : corners) corner_.push_back(c);
+  for (int i = 0; i < 4; ++i) twin_.push_back(HalfEdge());
+  quad_tag_.push_back(tag);
+  quad_surface_.push_back(surface);
+  quad_deleted_.push_back(0);
+  ++n_live_quads_;
+  max_element_tag_ = std::max(max_element_tag_, tag);
+  return Quad(static_cast<std::uint32_t>(quad_tag_.size() - 1));
+}
+
+void QuadMesh::raw_pop_quad() {
+  assert(!quad_tag_.empty());
+  if (!quad_deleted_.back()) --n_live_quads_;
+  corner_.resize(corner_.size() - 4);
+  twin_.resize(twin_.size() - 4);
+  quad_tag_.pop_back();
+  quad_surface_.pop_back();
+  quad_deleted_.pop_back();
+}
+
+void QuadMesh::raw_set_quad_deleted(Quad q, bool deleted) {
+  std::uint8_t& f = quad_deleted_[q.idx()];
+  if (f == static_cast<std::uint8_t>(deleted)) return;
+  f = deleted;
+  if (deleted)
+    --n_live_quads_;
+  else
+    ++n_live_quads_;
+}
+
+void QuadMesh::raw_set_corners(Quad q, const std::array<Node, 4>& corners) {
+  for (int i = 0; i < 4; ++i) corner_[q.idx() * 4 + static_cast<unsigned>(i)] = corners[static_cast<unsigned>(i)];
+}
+
+Line QuadMesh::raw_add_line(Node a, Node b, int curve, std::size_t tag) {
+  line_nodes_.push_back({a, b});
+  line_tag_.push_back(tag);
+  line_curve_.push_back(curve);
+  line_deleted_.push_back(0);
+  ++n_live_lines_;
+  max_element_tag_ = std::max(max_element_tag_, tag);
+  return Line(static_cast<std::uint32_t>(line_tag_.size() - 1));
+}
+
+void QuadMesh::raw_pop_line() {
+  assert(!line_tag_.empty());
+  if (!line_deleted_.back()) --n_live_lines_;
+  line_nodes_.pop_back();
+  line_tag_.pop_back();
+  line_curve_.pop_back();
+  line_deleted_.pop_back();
+}
+
+void QuadMesh::raw_set_line_deleted(Line l, bool deleted) {
+  std::uint8_t& f = line_deleted_[l.idx()];
+  if (f == static_cast<std::uint8_t>(deleted)) return;
+  f = deleted;
+  if (deleted)
+    --n_live_lines_;
+  else
+    ++n_live_lines_;
+}
+
+void QuadMesh::raw_set_high_water(std::size_t node_tag, std::size_t element_tag) {
+  max_node_tag_ = node_tag;
+  max_element_tag_ = element_tag;
+}
+
+bool QuadMesh::relink(const std::vector<Quad>& quads, const std::vector<Node>& extra_nodes) {
+  bool ok = true;
+  // The live quads of the set, without repeats.
+  std::vector<Quad> live;
+  live.reserve(quads.size());
+  std::unordered_set<std::uint32_t> in_set;
+  in_set.reserve(quads.size() * 2);
+  for (Quad q : quads)
+    if (q.idx() < quad_capacity() && in_set.insert(q.idx()).second && !is_deleted(q)) live.push_back(q);
+  std::sort(live.begin(), live.end());
+
+  std::unordered_map<std::uint64_t, std::uint32_t> local;
+  local.reserve(live.size() * 8);
+  for (Quad q : live)
+    for (int i = 0; i < 4; ++i) {
+      const HalfEdge h = half_edge(q, i);
+      if (from(h) == to(h)) continue;
+      if (!local.emplace(edge_key(from(h), to(h)), h.idx()).second) ok = false;  // directed edge twice
+    }
+
+  // A twin pointing past the end belongs to a quad that was popped: it is gone.
+  auto gone = [&](HalfEdge t) { return !t.is_valid() || t.idx() >= twin_.size() || is_deleted(quad_of(t)); };
+  // Deleted quads of the set: detach them from neighbours outside the set.
+  for (std::uint32_t qi : in_set) {
+    const Quad q(qi);
+    if (qi >= quad_capacity() || !is_deleted(q)) continue;
+    for (int i = 0; i < 4; ++i) {
+      const HalfEdge h = half_edge(q, i);
+      const HalfEdge t = twin_[h.idx()];
+      if (!gone(t) && !in_set.count(quad_of(t).idx()) && twin_[t.idx()] == h) twin_[t.idx()] = HalfEdge();
+      twin_[h.idx()] = HalfEdge();
+    }
+  }
+  for (Quad q : live)
+    for (int i = 0; i < 4; ++i) {
+      const HalfEdge h = half_edge(q, i);
+      const Node a = from(h), b = to(h);
+      const HalfEdge old = twin_[h.idx()];
+      HalfEdge now;
+      if (a != b) {
+        auto it = local.find(edge_key(b, a));
+        if (it != local.end()) {
+          now = HalfEdge(it->second);
+        } else if (!gone(old) && !in_set.count(quad_of(old).idx()) && from(old) == b && to(old) == a) {
+          now = old;
+          twin_[old.idx()] = h;
+        }
+      }
+      if (!gone(old) && old != now && !in_set.count(quad_of(old).idx()) && twin_[old.idx()] == h) {
+        // A neighbour outside the set lost its partner: it must now be a boundary edge, or the
+        // edge is shared by three quads.
+        twin_[old.idx()] = HalfEdge();
+        if (now.is_valid()) ok = false;
+      }
+      twin_[h.idx()] = now;
+    }
+
+  // Outgoing half-edges of every node involved.
+  std::unordered_map<std::uint32_t, HalfEdge> any_out;
+  for (std::uint32_t qi : in_set) {
+    if (qi >= quad_capacity()) continue;
+    const Quad q(qi);
+    for (int i = 0; i < 4; ++i) any_out.emplace(corner(q, i).idx(), HalfEdge());
+  }
+  for (Node v : extra_nodes)
+    if (v.idx() < node_capacity()) any_out.emplace(v.idx(), HalfEdge());
+  for (Quad q : live)
+    for (int i = 0; i < 4; ++i) {
+      auto& slot = any_out[corner(q, i).idx()];
+      if (!slot.is_valid()) slot = half_edge(q, i);
+    }
+  std::vector<std::uint32_t> nodes;
+  nodes.reserve(any_out.size());
+  for (auto& [v, h] : any_out) nodes.push_back(v);
+  std::sort(nodes.begin(), nodes.end());
+  for (std::uint32_t vi : nodes) {
+    const Node v(vi);
+    if (node_deleted_[vi]) {
+      node_he_[vi] = HalfEdge();
+      continue;
+    }
+    HalfEdge h = any_out[vi];
+    if (!h.is_valid()) {
+      const HalfEdge cur = node_he_[vi];
+      if (!gone(cur) && !in_set.count(quad_of(cur).idx()) && from(cur) == v) h = cur;
+    }
+    compute_canonical_out(v, h);
+  }
+  return ok;
+}
+
+void QuadMesh::compact() {
+  std::vector<std::uint32_t> node_map(node_capacity(), Node::invalid_index);
+  std::uint32_t n = 0;
+  for (std::size_t v = 0; v < node_capacity(); ++v)
+    if (!node_deleted_[v]) node_map[v] = n++;
+  std::vector<std::uint32_t> quad_map(quad_capacity(), Quad::invalid_index);
+  std::uint32_t nq = 0;
+  for (std::size_t q = 0; q < quad_capacity(); ++q)
+    if (!quad_deleted_[q]) quad_map[q] = nq++;
+
+  auto map_he = [&](HalfEdge h) {
+    if (!h.is_valid()) return HalfEdge();
+    const std::uint32_t q = quad_map[h.idx() / 4];
+    return q == Quad::invalid_index ? HalfEdge() : HalfEdge(q * 4 + h.idx() % 4);
+  };
+
+  std::size_t w = 0;
+  for (std::size_t v = 0; v < node_capacity(); ++v) {
+    if (node_deleted_[v]) continue;
+    pos_[w] = pos_[v];
+    node_tag_[w] = node_tag_[v];
+    node_class_[w] = node_class_[v];
+    node_he_[w] = map_he(node_he_[v]);
+    node_deleted_[w] = 0;
+    ++w;
+  }
+  pos_.resize(w);
+  node_tag_.resize(w);
+  node_class_.resize(w);
+  node_he_.resize(w);
+  node_deleted_.resize(w);
+
+  w = 0;
+  for (std::size_t q = 0; q < quad_capacity(); ++q) {
+    if (quad_deleted_[q]) continue;
+    for (int i = 0; i < 4; ++i) {
+      corner_[w * 4 + static_cast<unsigned>(i)] = Node(node_map[corner_[q * 4 + static_cast<unsigned>(i)].idx()]);
+      twin_[w * 4 + static_cast<unsigned>(i)] = map_he(twin_[q * 4 + static_cast<unsigned>(i)]);
+    }
+    quad_tag_[w] = quad_tag_[q];
+    quad_surface_[w] = quad_surface_[q];
+    quad_deleted_[w] = 0;
+    ++w;
+  }
+  corner_.resize(w * 4);
+  twin_.resize(w * 4);
+  quad_tag_.resize(w);
+  quad_surface_.resize(w);
+  quad_deleted_.resize(w);
+
+  w = 0;
+  for (std::size_t l = 0; l < line_capacity(); ++l) {
+    if (line_deleted_[l]) continue;
+    line_nodes_[w] = {Node(node_map[line_nodes_[l][0].idx()]), Node(node_map[line_nodes_[l][1].idx()])};
+    line_tag_[w] = line_tag_[l];
+    line_curve_[w] = line_curve_[l];
+    line_deleted_[w] = 0;
+    ++w;
+  }
+  line_nodes_.resize(w);
+  line_tag_.resize(w);
+  line_curve_.resize(w);
+  line_deleted_.resize(w);
+}
+
+}  // namespace quadlasso

@@ -1,0 +1,194 @@
+#include "quadlasso/gmsh/mesher.h"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "quadlasso/core/errors.h"
+#include "quadlasso/io/atomic_file.h"
+#include "quadlasso/io/msh_reader.h"
+
+namespace quadlasso {
+
+MeshAlgorithm parse_mesh_algorithm(const std::string& name) {
+  if (name == "frontal-quad") return MeshAlgorithm::frontal_quad;
+  if (name == "frontal") return MeshAlgorithm::frontal;
+  if (name == "pack") return MeshAlgorithm::pack;
+  throw InputError(fmt::format("unknown meshing algorithm '{}' (use frontal-quad, frontal or pack)", name), ExitCode::usage);
+}
+
+const char* to_string(MeshAlgorithm a) {
+  switch (a) {
+    case MeshAlgorithm::frontal_quad: return "frontal-quad";
+    case MeshAlgorithm::frontal: return "frontal";
+    case MeshAlgorithm::pack: return "pack";
+  }
+  return "?";
+}
+
+namespace {
+
+int gmsh_algorithm_number(MeshAlgorithm a) {
+  switch (a) {
+    case MeshAlgorithm::frontal_quad: return 8;
+    case MeshAlgorithm::frontal: return 6;
+    case MeshAlgorithm::pack: return 9;
+  }
+  return 8;
+}
+
+std::string gmsh_program() {
+  const char* env = std::getenv("QUADLASSO_GMSH");
+  return env && *env ? env : "gmsh";
+}
+
+struct RunOutcome {
+  int exit_code = -1;
+  int signal = 0;
+  std::string output;
+};
+
+// Runs the gmsh program in a fresh process. Meshing happens in a new process image on purpose:
+// besides isolating crashes, Gmsh's frontal-quad result was seen to depend on the heap state of
+// the process it runs in (a forked copy of a busy process gave a different mesh than a fresh one),
+// and the same input must always give the same mesh.
+RunOutcome run_gmsh(const std::vector<std::string>& args) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw GmshError(fmt::format("cannot start Gmsh: {}", std::strerror(errno)));
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw GmshError(fmt::format("cannot start Gmsh: {}", std::strerror(errno)));
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    ::dup2(fds[1], 1);
+    ::dup2(fds[1], 2);
+    const int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) ::dup2(devnull, 0);
+    std::vector<std::string> all = args;
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execvp(argv[0], argv.data());
+    const char* msg = "cannot run the gmsh program\n";
+    ssize_t w = ::write(1, msg, std::strlen(msg));
+    (void)w;
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  RunOutcome out;
+  char buf[8192];
+  for (;;) {
+    const ssize_t r = ::read(fds[0], buf, sizeof buf);
+    if (r > 0) out.output.append(buf, static_cast<std::size_t>(r));
+    else if (r < 0 && errno == EINTR) continue;
+    else break;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status)) out.signal = WTERMSIG(status);
+  else if (WIFEXITED(status)) out.exit_code = WEXITSTATUS(status);
+  return out;
+}
+
+// Gmsh's first error line, without its "Error   : " prefix.
+std::string first_error(const std::string& output) {
+  std::istringstream in(output);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("Error", 0) == 0) {
+      const auto colon = line.find(':');
+      return colon == std::string::npos ? line : line.substr(colon + 2);
+    }
+  return {};
+}
+
+std::size_t non_quads(const MshFile& f) {
+  std::size_t n = 0;
+  for (const MshElementBlock& b : f.element_blocks)
+    if (msh_element_dim(b.type) >= 2 && b.type != msh_quad) n += b.tags.size();
+  return n;
+}
+
+}  // namespace
+
+MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult* result) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(geo_path, ec)) throw InputError(fmt::format("cannot read {}: no such file", geo_path), ExitCode::input_missing);
+  if (fs::is_directory(geo_path, ec)) throw InputError(fmt::format("cannot read {}: it is a folder", geo_path), ExitCode::input_missing);
+  {
+    std::ifstream probe(geo_path);
+    if (!probe) throw InputError(fmt::format("cannot read {}: {}", geo_path, std::strerror(errno)), ExitCode::input_missing);
+  }
+  if (!(opt.size_factor > 0) || !std::isfinite(opt.size_factor))
+    throw InputError(fmt::format("--size-factor must be a positive number, not {}", opt.size_factor), ExitCode::usage);
+
+  TemporaryFolder tmp;
+  const std::string out = tmp.file("mesh.msh");
+  const auto t0 = std::chrono::steady_clock::now();
+  // The frontal-quad algorithm crashes without Mesh.CrossFieldClosestPoint = 0 in this Gmsh build
+  // (no ANN library; see GMSH-NOTES). The size factor goes in as -clscale, which Gmsh applies
+  // before it reads the model (structured models compute their cell counts from it).
+  const std::string base = fmt::format(
+      "General.NumThreads=1; Mesh.Algorithm={}; Mesh.CrossFieldClosestPoint=0; Mesh.RecombineAll=1; Mesh.Binary=0;",
+      gmsh_algorithm_number(opt.algorithm));
+  struct Attempt {
+    const char* name;
+    const char* options;
+  };
+  const Attempt attempts[] = {
+      {"blossom full-quad", "Mesh.RecombinationAlgorithm=3;"},
+      {"simple full-quad", "Mesh.RecombinationAlgorithm=2;"},
+      {"all-quad subdivision", "Mesh.RecombinationAlgorithm=3; Mesh.SubdivisionAlgorithm=1;"},
+  };
+  std::string how;
+  std::size_t left_before = 0;
+  for (const Attempt& a : attempts) {
+    const RunOutcome r = run_gmsh({gmsh_program(), geo_path, "-2", "-format", "msh41", "-o", out, "-clscale",
+                                   fmt::format("{}", opt.size_factor), "-string", base + " " + a.options});
+    if (r.signal)
+      throw GmshError(fmt::format("Gmsh crashed ({}) while meshing {} with the {} algorithm", strsignal(r.signal),
+                                  geo_path, to_string(opt.algorithm)));
+    if (r.exit_code == 127 && r.output.find("cannot run the gmsh program") != std::string::npos)
+      throw GmshError(fmt::format("cannot run the gmsh program ({}): install Debian's gmsh package", gmsh_program()));
+    const std::string err = first_error(r.output);
+    if (r.exit_code != 0 || !err.empty())
+      throw GmshError(err.empty() ? fmt::format("Gmsh failed on {} (exit status {})", geo_path, r.exit_code) : err);
+    MshFile file = read_msh(out);
+    const std::size_t left = non_quads(file);
+    if (left == 0) {
+      how = a.name;
+      if (left_before) how += fmt::format(" (the previous recombination left {} other elements)", left_before);
+      if (result) {
+        result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        result->recombination = how;
+        if (a.name != attempts[0].name) result->warnings.push_back("all quads obtained by " + how);
+      }
+      return file;
+    }
+    left_before = left;
+  }
+  throw GmshError(fmt::format("Gmsh left {} elements that are not quadrangles in {}, even with its all-quad subdivision "
+                              "(does the .geo set its own Mesh.RecombinationAlgorithm or Mesh.SubdivisionAlgorithm?)",
+                              left_before, geo_path));
+}
+
+}  // namespace quadlasso

@@ -1,0 +1,43 @@
+#pragma once
+//! \file mesher.h
+//! `.geo` to an all-quad `.msh` with Gmsh, isolated in a child process: Gmsh has crashed on
+//! valid input with some options, and a crash must become an error message, not take the tool
+//! down.
+
+#include <string>
+#include <vector>
+
+#include "quadlasso/io/msh_model.h"
+
+namespace quadlasso {
+
+enum class MeshAlgorithm {
+  frontal_quad,  //!< Gmsh 8, Frontal-Delaunay for quads: the closest thing to paving (default)
+  frontal,       //!< Gmsh 6, Frontal-Delaunay, then recombined
+  pack,          //!< Gmsh 9, packing of parallelograms
+};
+
+//! Parses "frontal-quad", "frontal" or "pack"; throws InputError (usage) otherwise.
+MeshAlgorithm parse_mesh_algorithm(const std::string& name);
+const char* to_string(MeshAlgorithm a);
+
+struct MeshOptions {
+  MeshAlgorithm algorithm = MeshAlgorithm::frontal_quad;
+  double size_factor = 1.0;  //!< Gmsh's Mesh.MeshSizeFactor
+};
+
+struct MeshResult {
+  double seconds = 0;
+  //! How all quads were obtained: "blossom full-quad", or a fallback when triangles remained.
+  std::string recombination;
+  std::vector<std::string> warnings;
+};
+
+//! Meshes `geo_path` to all quads in a child process and returns the mesh as Gmsh saved it
+//! (format 4.1, with Gmsh's element-saving policy: with physical groups and Mesh.SaveAll = 0,
+//! only their elements). Transfinite surfaces stay structured. When full-quad recombination
+//! leaves triangles, it retries with Gmsh's all-quad subdivision. Throws InputError when the
+//! .geo is missing, GmshError when Gmsh reports an error or crashes.
+MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult* result = nullptr);
+
+}  // namespace quadlasso

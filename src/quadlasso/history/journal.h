@@ -1,0 +1,140 @@
+#pragma once
+//! \file journal.h
+//! The edit journal: every change to a QuadMesh — topology or coordinates — goes through it, and
+//! it records what is needed to undo the change exactly. Operations, pulls and smoothing all use
+//! it; so does the rollback of a refused edit, and the coarsening log (.qlog) is written from it.
+//!
+//! Edits are grouped in transactions. Inside one the mesh may be briefly inconsistent (twins are
+//! not maintained edit by edit); `Transaction::commit()` re-links the connectivity around
+//! everything touched and checks it locally; if the check fails the transaction rolls back, and
+//! the mesh is exactly as before, bit for bit.
+//!
+//! How the re-link stays local: before an edit first changes a quad around a node, the journal
+//! captures that node's fan of quads (from the last consistent state). The captured quads plus
+//! the quads edited are then every quad whose connectivity may have changed (the contract of
+//! `QuadMesh::relink`).
+
+#include <cstddef>
+#include <cstdint>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "quadlasso/core/quad_mesh.h"
+
+namespace quadlasso {
+
+//! One undoable change. Only the fields its kind needs are meaningful.
+struct EditRecord {
+  enum class Kind : std::uint8_t {
+    add_node,        //!< appended node `index`
+    delete_node,     //!< node `index` marked deleted
+    move_node,       //!< node `index` moved from `pos`
+    set_class,       //!< node `index` reclassified from `cls`
+    add_quad,        //!< appended quad `index`
+    delete_quad,     //!< quad `index` marked deleted
+    set_corners,     //!< quad `index` had corners `corners`
+    add_line,        //!< appended line `index`
+    delete_line,     //!< line `index` marked deleted
+    set_line_nodes,  //!< line `index` had nodes `line`
+  };
+  explicit EditRecord(Kind k) : kind(k) {}
+  Kind kind;
+  std::uint32_t index = 0;
+  Vec3 pos = Vec3::Zero();
+  NodeClass cls;
+  std::array<Node, 4> corners{};
+  std::array<Node, 2> line{};
+  std::size_t high_water_node = 0, high_water_element = 0;  //!< before an add_*
+};
+
+//! Local checks made when a transaction commits.
+struct CommitCheck {
+  bool allow_doublets = false;       //!< accept interior nodes of valence 2 (doublet insertion)
+  bool require_positive = true;      //!< every touched quad's corners must have positive Jacobian
+  double min_scaled_jacobian = 0.0;  //!< with require_positive: the least accepted value
+};
+
+class Journal {
+ public:
+  explicit Journal(QuadMesh& mesh);
+
+  QuadMesh& mesh() { return mesh_; }
+  const QuadMesh& mesh() const { return mesh_; }
+
+  // ------------------------------------------------------------- journaled edits
+  //! New node with a fresh tag (above every tag in use).
+  Node add_node(const Vec3& p, const NodeClass& c);
+  //! The node must have no live quads left when the transaction commits.
+  void delete_node(Node v);
+  void move_node(Node v, const Vec3& p);
+  void set_class(Node v, const NodeClass& c);
+  //! New quad with a fresh element tag; corners counter-clockwise about the surface normal.
+  Quad add_quad(const std::array<Node, 4>& corners, int surface);
+  void delete_quad(Quad q);
+  void set_corners(Quad q, const std::array<Node, 4>& corners);
+  Line add_line(Node a, Node b, int curve);
+  void delete_line(Line l);
+  void set_line_nodes(Line l, Node a, Node b);
+
+  //! Live line elements with `v` as an end (an index kept up to date by the journal).
+  std::vector<Line> lines_at(Node v);
+
+  // ------------------------------------------------------------- history
+  //! Records so far; a mark to undo back to.
+  std::size_t mark() const { return records_.size(); }
+  const std::vector<EditRecord>& records() const { return records_; }
+  //! Undoes every record after `mark`, newest first, and re-links: the mesh is exactly as it was
+  //! when the mark was taken. Must not be called inside an open transaction.
+  void undo_to(std::size_t mark);
+  //! Forgets the records (the mesh stays as it is): what is done can no longer be undone.
+  void clear();
+
+  //! The quads whose connectivity the open batch touched (for checks and reports).
+  const std::vector<Quad>& touched_quads() const { return touched_; }
+
+ private:
+  friend class Transaction;
+  void capture(Node v);
+  void capture_quad(Quad q);
+  void apply_inverse(const EditRecord& r);
+  bool relink_batch();
+  void end_batch();
+  bool check_batch(const CommitCheck& check) const;
+  void index_line(Line l, bool add);
+  void ensure_line_index();
+
+  QuadMesh& mesh_;
+  std::vector<EditRecord> records_;
+  // The open batch: captured nodes and the quads to re-link.
+  std::unordered_set<std::uint32_t> captured_;
+  std::unordered_set<std::uint32_t> touched_set_;
+  std::vector<Quad> touched_;
+  std::vector<Node> touched_nodes_;
+  bool in_transaction_ = false;
+  // Node -> line elements.
+  bool line_index_built_ = false;
+  std::unordered_multimap<std::uint32_t, std::uint32_t> line_index_;
+};
+
+//! An edit that applies completely or not at all.
+class Transaction {
+ public:
+  explicit Transaction(Journal& j);
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  //! Rolls back unless committed.
+  ~Transaction();
+
+  //! Re-links and checks; on failure rolls back and returns false.
+  bool commit(const CommitCheck& check = {});
+  void rollback();
+  Journal& journal() { return j_; }
+
+ private:
+  Journal& j_;
+  std::size_t start_;
+  bool open_ = true;
+};
+
+}  // namespace quadlasso

@@ -1,0 +1,324 @@
+#include "quadlasso/io/msh_convert.h"
+
+#include <algorithm>
+#include <map>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "quadlasso/core/classify.h"
+#include "quadlasso/core/errors.h"
+#include "quadlasso/io/msh_reader.h"
+#include "quadlasso/io/msh_writer.h"
+
+namespace quadlasso {
+
+namespace {
+
+// Node tags to handles: a dense table when tags are compact, a hash map otherwise.
+class TagIndex {
+ public:
+  void reserve(std::size_t count, std::size_t max_tag) {
+    dense_ = max_tag <= 4 * count + 1024;
+    if (dense_) table_.assign(max_tag + 1, Node());
+    else map_.reserve(count);
+  }
+  void set(std::size_t tag, Node v) {
+    if (dense_) table_[tag] = v;
+    else map_[tag] = v;
+  }
+  Node get(std::size_t tag) const {
+    if (dense_) return tag < table_.size() ? table_[tag] : Node();
+    auto it = map_.find(tag);
+    return it == map_.end() ? Node() : it->second;
+  }
+
+ private:
+  bool dense_ = true;
+  std::vector<Node> table_;
+  std::unordered_map<std::size_t, Node> map_;
+};
+
+std::string count_phrase(std::size_t n, const std::string& what) {
+  return fmt::format("{} {}{}", n, what, n == 1 ? "" : "s");
+}
+
+void refuse_unsupported_elements(const MshFile& f, const std::string& source) {
+  std::map<int, std::size_t> count;
+  for (const MshElementBlock& b : f.element_blocks) count[b.type] += b.tags.size();
+  std::vector<std::string> others;
+  for (auto& [type, n] : count) {
+    if (type == msh_quad || type == msh_line || type == msh_point) continue;
+    others.push_back(count_phrase(n, msh_element_name(type)));
+  }
+  const std::size_t quads = count.count(msh_quad) ? count[msh_quad] : 0;
+  if (!others.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < others.size(); ++i) list += (i ? ", " : "") + others[i];
+    throw TopologyError(fmt::format("{} is not an all-quad surface mesh: it has {} besides {} (make an all-quad mesh "
+                                    "with `quadlasso mesh MODEL.geo`, or in Gmsh set Mesh.RecombineAll=1 and "
+                                    "Mesh.RecombinationAlgorithm=3)",
+                                    source, list, count_phrase(quads, "4-node quadrangle")));
+  }
+  if (quads == 0) {
+    const std::size_t lines = count.count(msh_line) ? count[msh_line] : 0;
+    throw TopologyError(fmt::format("{} has no quadrangles ({}): with Mesh.SaveAll=0 Gmsh saves only the elements of "
+                                    "physical groups, so put the surfaces in a Physical Surface",
+                                    source, count_phrase(lines, "line element")));
+  }
+}
+
+}  // namespace
+
+MshDocument to_document(MshFile file, const std::string& source) {
+  refuse_unsupported_elements(file, source);
+  MshDocument doc;
+  doc.source = source;
+  QuadMesh& m = doc.mesh;
+  const bool unclassified = file.from_msh22();
+
+  // Nodes, in file order.
+  std::size_t count = 0, max_tag = 0;
+  for (const MshNodeBlock& b : file.node_blocks) {
+    count += b.tags.size();
+    for (std::size_t t : b.tags) max_tag = std::max(max_tag, t);
+  }
+  TagIndex index;
+  index.reserve(count, max_tag);
+  for (const MshNodeBlock& b : file.node_blocks) {
+    if (b.parametric && b.dim > 0) doc.parametric_entities.insert({b.dim, b.tag});
+    for (std::size_t i = 0; i < b.tags.size(); ++i) {
+      NodeClass c;
+      if (!unclassified) {
+        c.dim = b.dim <= 0 ? GeomDim::point : b.dim == 1 ? GeomDim::curve : GeomDim::surface;
+        c.entity = b.tag;
+        if (b.parametric && b.dim == 1) c.u = b.uvw[i];
+      }
+      const Vec3 p(b.xyz[3 * i], b.xyz[3 * i + 1], b.xyz[3 * i + 2]);
+      index.set(b.tags[i], m.add_node(p, b.tags[i], c));
+    }
+  }
+  // Model topology.
+  for (const MshEntity& e : file.entities) {
+    if (e.dim == 0) m.add_model_point(e.tag);
+    if (e.dim == 1 && !unclassified) {
+      std::vector<int> pts;
+      for (int p : e.bounding) pts.push_back(std::abs(p));
+      m.set_curve_points(e.tag, pts);
+    }
+  }
+  // Elements.
+  std::size_t max_element = 0;
+  for (MshElementBlock& b : file.element_blocks) {
+    doc.block_order.push_back({b.dim, b.tag, b.type});
+    const int per = msh_nodes_per_element(b.type);
+    for (std::size_t t : b.tags) max_element = std::max(max_element, t);
+    if (b.type == msh_quad) {
+      for (std::size_t i = 0; i < b.tags.size(); ++i) {
+        std::array<Node, 4> c;
+        for (int k = 0; k < 4; ++k) c[static_cast<std::size_t>(k)] = index.get(b.nodes[i * 4 + static_cast<std::size_t>(k)]);
+        m.add_quad(c, b.tag, b.tags[i]);
+      }
+    } else if (b.type == msh_line) {
+      for (std::size_t i = 0; i < b.tags.size(); ++i)
+        m.add_line(index.get(b.nodes[2 * i]), index.get(b.nodes[2 * i + 1]), b.tag, b.tags[i]);
+    } else {
+      (void)per;
+      doc.verbatim_blocks.push_back(std::move(b));
+    }
+  }
+  m.raw_set_high_water(max_tag, max_element);
+
+  if (unclassified) {
+    // msh 2.2: nodes of point elements are model points, nodes of line elements lie on their
+    // curve; where curves meet, or a curve ends, the node is a model point.
+    for (const MshElementBlock& b : doc.verbatim_blocks)
+      if (b.type == msh_point)
+        for (std::size_t t : b.nodes) {
+          NodeClass c;
+          c.dim = GeomDim::point;
+          c.entity = b.tag;
+          m.raw_set_class(index.get(t), c);
+        }
+    std::map<std::uint32_t, std::map<int, int>> curve_degree;  // node -> curve -> line count
+    for (std::size_t i = 0; i < m.line_capacity(); ++i) {
+      const Line l(static_cast<std::uint32_t>(i));
+      for (Node v : m.line_nodes(l)) ++curve_degree[v.idx()][m.curve(l)];
+    }
+    int max_point = 0;
+    for (const MshEntity& e : file.entities)
+      if (e.dim == 0) max_point = std::max(max_point, e.tag);
+    std::map<int, std::set<int>> ends;
+    for (auto& [vi, curves] : curve_degree) {
+      const Node v(vi);
+      const bool end = curves.size() > 1 || curves.begin()->second != 2;
+      if (m.classification(v).dim == GeomDim::point) {
+        for (auto& [c, n] : curves) ends[c].insert(m.classification(v).entity);
+        continue;
+      }
+      NodeClass c;
+      if (end) {
+        c.dim = GeomDim::point;
+        c.entity = ++max_point;
+        m.add_model_point(c.entity);
+        for (auto& [cv, n] : curves) ends[cv].insert(c.entity);
+      } else {
+        c.dim = GeomDim::curve;
+        c.entity = curves.begin()->first;
+      }
+      m.raw_set_class(v, c);
+    }
+    for (auto& [c, pts] : ends) m.set_curve_points(c, {pts.begin(), pts.end()});
+  }
+
+  doc.build_problems = m.finalize();
+  // Boundary or interface nodes that the file left on a surface get a curve (2.2 files whose
+  // curves have no physical group, and files written by other tools).
+  bool needs_classification = false;
+  for (std::size_t i = 0; i < m.node_capacity() && !needs_classification; ++i) {
+    const Node v(static_cast<std::uint32_t>(i));
+    needs_classification = m.classification(v).dim == GeomDim::surface && m.is_boundary(v);
+  }
+  if (needs_classification || unclassified) {
+    const ClassifyResult r = derive_classification(m);
+    if (!unclassified && (r.curves_added || r.points_added))
+      doc.warnings.push_back(fmt::format("{}: {} boundary nodes were not classified on a curve; derived {} curves and "
+                                         "{} points from the mesh",
+                                         source, r.curves_added + r.points_added, r.curves_added, r.points_added));
+  }
+
+  file.node_blocks.clear();
+  file.element_blocks.clear();
+  doc.header = std::move(file);
+  return doc;
+}
+
+MshFile to_msh(const MshDocument& doc) {
+  const QuadMesh& m = doc.mesh;
+  MshFile f = doc.header;
+  f.node_blocks.clear();
+  f.element_blocks.clear();
+  if (f.from_msh22()) {
+    // Written as 4.1 the entities need their classification: the derived entities are used.
+    f.version_major = 4;
+    f.version_minor = 1;
+  }
+
+  // Nodes per entity.
+  std::map<std::pair<int, int>, std::vector<Node>> nodes_of;
+  for (std::size_t i = 0; i < m.node_capacity(); ++i) {
+    const Node v(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(v)) continue;
+    const NodeClass& c = m.classification(v);
+    nodes_of[{static_cast<int>(c.dim), c.entity}].push_back(v);
+  }
+  // Entities the file did not list (derived classification) are added.
+  std::set<std::pair<int, int>> listed;
+  for (const MshEntity& e : f.entities) listed.insert({e.dim, e.tag});
+  for (auto& [key, nodes] : nodes_of) {
+    if (listed.count(key)) continue;
+    MshEntity e;
+    e.dim = key.first;
+    e.tag = key.second;
+    Eigen::AlignedBox3d box;
+    for (Node v : nodes) box.extend(m.position(v));
+    e.box = {box.min().x(), box.min().y(), box.min().z(), box.max().x(), box.max().y(), box.max().z()};
+    if (e.dim == 1) {
+      auto it = m.curve_points().find(e.tag);
+      if (it != m.curve_points().end()) e.bounding = it->second;
+    }
+    f.entities.push_back(e);
+    listed.insert(key);
+  }
+  std::stable_sort(f.entities.begin(), f.entities.end(),
+                   [](const MshEntity& a, const MshEntity& b) { return a.dim < b.dim; });
+
+  auto by_tag = [&](auto& items) {
+    auto tag_of = [&](auto h) { return m.tag(h); };
+    if (!std::is_sorted(items.begin(), items.end(), [&](auto a, auto b) { return tag_of(a) < tag_of(b); }))
+      std::sort(items.begin(), items.end(), [&](auto a, auto b) { return tag_of(a) < tag_of(b); });
+  };
+  for (const MshEntity& e : f.entities) {
+    auto it = nodes_of.find({e.dim, e.tag});
+    if (it == nodes_of.end()) continue;
+    std::vector<Node>& nodes = it->second;
+    by_tag(nodes);
+    MshNodeBlock b;
+    b.dim = e.dim;
+    b.tag = e.tag;
+    b.parametric = doc.parametric_entities.count({e.dim, e.tag}) > 0 && e.dim == 1;
+    if (b.parametric)
+      for (Node v : nodes) b.parametric &= !std::isnan(m.classification(v).u);
+    b.tags.reserve(nodes.size());
+    b.xyz.reserve(3 * nodes.size());
+    for (Node v : nodes) {
+      b.tags.push_back(m.tag(v));
+      const Vec3& p = m.position(v);
+      b.xyz.insert(b.xyz.end(), {p.x(), p.y(), p.z()});
+      if (b.parametric) b.uvw.push_back(m.classification(v).u);
+    }
+    f.node_blocks.push_back(std::move(b));
+  }
+
+  // Elements: quads per surface, lines per curve, the rest as read.
+  std::map<int, std::vector<Quad>> quads_of;
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (!m.is_deleted(q)) quads_of[m.surface(q)].push_back(q);
+  }
+  std::map<int, std::vector<Line>> lines_of;
+  for (std::size_t i = 0; i < m.line_capacity(); ++i) {
+    const Line l(static_cast<std::uint32_t>(i));
+    if (!m.is_deleted(l)) lines_of[m.curve(l)].push_back(l);
+  }
+  std::vector<std::array<int, 3>> order = doc.block_order;
+  std::set<std::array<int, 3>> in_order(order.begin(), order.end());
+  for (auto& [s, qs] : quads_of)
+    if (!in_order.count({2, s, msh_quad})) order.push_back({2, s, msh_quad});
+  for (auto& [c, ls] : lines_of)
+    if (!in_order.count({1, c, msh_line})) order.push_back({1, c, msh_line});
+  for (const auto& key : order) {
+    MshElementBlock b;
+    b.dim = key[0];
+    b.tag = key[1];
+    b.type = key[2];
+    if (b.type == msh_quad) {
+      auto it = quads_of.find(b.tag);
+      if (it == quads_of.end()) continue;
+      by_tag(it->second);
+      for (Quad q : it->second) {
+        b.tags.push_back(m.tag(q));
+        for (Node v : m.file_corners(q)) b.nodes.push_back(m.tag(v));
+      }
+    } else if (b.type == msh_line) {
+      auto it = lines_of.find(b.tag);
+      if (it == lines_of.end()) continue;
+      by_tag(it->second);
+      for (Line l : it->second) {
+        b.tags.push_back(m.tag(l));
+        for (Node v : m.line_nodes(l)) b.nodes.push_back(m.tag(v));
+      }
+    } else {
+      for (const MshElementBlock& v : doc.verbatim_blocks)
+        if (v.dim == b.dim && v.tag == b.tag && v.type == b.type) b = v;
+    }
+    if (!b.tags.empty()) f.element_blocks.push_back(std::move(b));
+  }
+  return f;
+}
+
+MshDocument read_document(const std::string& path) { return to_document(read_msh(path), path); }
+
+std::string format_document(const MshDocument& doc, int version_major) {
+  MshWriteOptions opt;
+  opt.version_major = version_major;
+  return format_msh(to_msh(doc), opt);
+}
+
+void write_document(const std::string& path, const MshDocument& doc, int version_major) {
+  MshWriteOptions opt;
+  opt.version_major = version_major;
+  write_msh(path, to_msh(doc), opt);
+}
+
+}  // namespace quadlasso

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests: tiny meshes built in code, no files.
+add_executable(quadlasso_unit_tests
+  unit/mesh_builders.cpp
+  unit/test_quad_mesh.cpp
+  unit/test_quality.cpp
+  unit/test_validity.cpp
+  unit/test_classify.cpp
+  unit/test_chords.cpp
+  unit/test_ops.cpp
+  unit/test_journal.cpp
+  unit/test_svg.cpp
+)
+target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(quadlasso_unit_tests PRIVATE quadlasso GTest::gtest_main)
+quadlasso_warnings(quadlasso_unit_tests)
+gtest_discover_tests(quadlasso_unit_tests DISCOVERY_TIMEOUT 60)
+
+# Integration tests: the geo/ models through Gmsh and the command line.
+add_executable(quadlasso_integration_tests
+  integration/support.cpp
+  integration/test_models.cpp
+  integration/test_cli_errors.cpp
+)
+target_include_directories(quadlasso_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(quadlasso_integration_tests PRIVATE quadlasso quadlasso_gmsh Gmsh::gmsh GTest::gtest_main)
+target_compile_definitions(quadlasso_integration_tests PRIVATE
+  QUADLASSO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  QUADLASSO_CLI="$<TARGET_FILE:quadlasso_cli>")
+add_dependencies(quadlasso_integration_tests quadlasso_cli)
+quadlasso_warnings(quadlasso_integration_tests)
+gtest_discover_tests(quadlasso_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

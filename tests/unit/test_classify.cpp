@@ -1,0 +1,56 @@
+#include <gtest/gtest.h>
+
+#include "quadlasso/core/classify.h"
+#include "unit/mesh_builders.h"
+
+using namespace quadlasso;
+
+TEST(Classify, GridWithoutClassificationGetsCornersAndSides) {
+  auto g = test::make_grid(3, 2, {}, false, false);
+  QuadMesh& m = g.mesh;
+  // Forget the classification and the line elements, as a bare API mesh would have none.
+  for (std::size_t i = 0; i < m.node_capacity(); ++i) m.raw_set_class(Node(static_cast<std::uint32_t>(i)), NodeClass{});
+  for (std::size_t i = 0; i < m.line_capacity(); ++i) m.raw_set_line_deleted(Line(static_cast<std::uint32_t>(i)), true);
+  QuadMesh bare;
+  for (std::size_t i = 0; i < m.node_capacity(); ++i)
+    bare.add_node(m.position(Node(static_cast<std::uint32_t>(i))), i + 1);
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) bare.add_quad(m.corners(Quad(static_cast<std::uint32_t>(i))), 7, i + 1);
+  bare.finalize();
+  const ClassifyResult r = derive_classification(bare);
+  EXPECT_EQ(r.points_added, 4);
+  EXPECT_EQ(r.curves_added, 4);
+  EXPECT_EQ(bare.classification(g.node(0, 0)).dim, GeomDim::point);
+  EXPECT_EQ(bare.classification(g.node(3, 2)).dim, GeomDim::point);
+  EXPECT_EQ(bare.classification(g.node(1, 0)).dim, GeomDim::curve);
+  EXPECT_EQ(bare.classification(g.node(1, 0)).entity, bare.classification(g.node(2, 0)).entity);
+  EXPECT_NE(bare.classification(g.node(1, 0)).entity, bare.classification(g.node(3, 1)).entity);
+  EXPECT_EQ(bare.classification(g.node(1, 1)).dim, GeomDim::surface);
+  // Each new curve is bounded by two of the new points.
+  const int c = bare.classification(g.node(1, 0)).entity;
+  EXPECT_TRUE(bare.curve_has_point(c, bare.classification(g.node(0, 0)).entity));
+  EXPECT_TRUE(bare.curve_has_point(c, bare.classification(g.node(3, 0)).entity));
+}
+
+TEST(Classify, InterfaceBetweenSurfacesBecomesACurve) {
+  QuadMesh m;
+  for (int j = 0; j <= 1; ++j)
+    for (int i = 0; i <= 2; ++i) m.add_node(Vec3(i, j, 0), static_cast<std::size_t>(j * 3 + i + 1));
+  m.add_quad({Node(0), Node(1), Node(4), Node(3)}, 1, 1);
+  m.add_quad({Node(1), Node(2), Node(5), Node(4)}, 2, 2);
+  m.finalize();
+  derive_classification(m);
+  // Nodes 1 and 4 lie on the shared edge; where it meets the outer boundary they are points.
+  EXPECT_EQ(m.classification(Node(1)).dim, GeomDim::point);
+  EXPECT_EQ(m.classification(Node(4)).dim, GeomDim::point);
+}
+
+TEST(Classify, ClosedCurveWithoutCornersHasNoPoints) {
+  QuadMesh a = test::make_annulus(16, 2);
+  QuadMesh bare;
+  for (std::size_t i = 0; i < a.node_capacity(); ++i) bare.add_node(a.position(Node(static_cast<std::uint32_t>(i))), i + 1);
+  for (std::size_t i = 0; i < a.quad_capacity(); ++i) bare.add_quad(a.corners(Quad(static_cast<std::uint32_t>(i))), 1, i + 1);
+  bare.finalize();
+  const ClassifyResult r = derive_classification(bare);
+  EXPECT_EQ(r.curves_added, 2);
+  EXPECT_EQ(r.points_added, 0);
+}
