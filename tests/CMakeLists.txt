@@ -11,7 +11,10 @@ add_executable(quadlasso_unit_tests
   unit/test_chords.cpp
   unit/test_ops.cpp
   unit/test_journal.cpp
+  unit/test_selection.cpp
+  unit/test_smooth.cpp
   unit/test_svg.cpp
+  unit/test_msh_io.cpp
 )
 target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_unit_tests PRIVATE quadlasso GTest::gtest_main)

@@ -57,7 +57,6 @@ class Emitter {
   }
   //! The shortest text that reads back to the same double (fmt's default for `{}`).
   void real(double v) { fmt::format_to(std::back_inserter(buf_), FMT_COMPILE("{}"), v); }
-  void ch(char c) { buf_.push_back(c); }
   void sp() { buf_.push_back(' '); }
   void nl() {
     buf_.push_back('\n');
