@@ -14,6 +14,14 @@ add_library(quadlasso
   quadlasso/ops/edge_swap.cpp
   quadlasso/ops/face_open.cpp
   quadlasso/ops/corner_template.cpp
+  quadlasso/coarsen/selection.cpp
+  quadlasso/coarsen/region.cpp
+  quadlasso/coarsen/lasso.cpp
+  quadlasso/coarsen/projection.cpp
+  quadlasso/coarsen/corner_ops.cpp
+  quadlasso/coarsen/pull.cpp
+  quadlasso/coarsen/coarsen.cpp
+  quadlasso/smooth/smooth.cpp
   quadlasso/io/atomic_file.cpp
   quadlasso/io/msh_model.cpp
   quadlasso/io/msh_reader.cpp
@@ -49,6 +57,7 @@ add_executable(quadlasso_cli
   cli/cmd_quality.cpp
   cli/cmd_check.cpp
   cli/cmd_chords.cpp
+  cli/cmd_coarsen.cpp
   cli/cmd_render.cpp
 )
 set_target_properties(quadlasso_cli PROPERTIES OUTPUT_NAME quadlasso RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

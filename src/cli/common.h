@@ -31,6 +31,7 @@ Command register_mesh(CLI::App& app, const GlobalOptions& global);
 Command register_quality(CLI::App& app, const GlobalOptions& global);
 Command register_check(CLI::App& app, const GlobalOptions& global);
 Command register_chords(CLI::App& app, const GlobalOptions& global);
+Command register_coarsen(CLI::App& app, const GlobalOptions& global);
 Command register_render(CLI::App& app, const GlobalOptions& global);
 
 //! Reads a .msh into a document; throws the project's errors.

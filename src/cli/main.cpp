@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", global.quiet, "no progress or warnings on stderr");
 
   std::vector<cli::Command> commands;
-  for (cli::Registrar reg : {&cli::register_mesh, &cli::register_quality, &cli::register_check, &cli::register_chords,
+  for (cli::Registrar reg : {&cli::register_mesh, &cli::register_quality, &cli::register_check, &cli::register_chords, &cli::register_coarsen,
                               &cli::register_render})
     commands.push_back(reg(app, global));
 

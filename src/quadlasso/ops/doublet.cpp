@@ -57,7 +57,7 @@ bool is_doublet_removal_ok(const QuadMesh& m, Node e, std::string* why) {
   return true;
 }
 
-bool remove_doublet(Journal& j, Node e) {
+bool remove_doublet(Journal& j, Node e, const CommitCheck& check) {
   const QuadMesh& m = j.mesh();
   if (!is_doublet_removal_ok(m, e)) return false;
   std::vector<HalfEdge> out;
@@ -79,7 +79,7 @@ bool remove_doublet(Journal& j, Node e) {
   j.delete_quad(qb);
   j.set_corners(qa, {ra[0], ra[1], ra[2], rb[1]});
   j.delete_node(e);
-  return tx.commit();
+  return tx.commit(check);
 }
 
 }  // namespace quadlasso

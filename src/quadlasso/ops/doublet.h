@@ -30,6 +30,6 @@ Node insert_doublet(Journal& j, Quad q, int k);
 //! True for an interior node with exactly two quads that share both its edges.
 bool is_doublet(const QuadMesh& m, Node e);
 bool is_doublet_removal_ok(const QuadMesh& m, Node e, std::string* why = nullptr);
-bool remove_doublet(Journal& j, Node e);
+bool remove_doublet(Journal& j, Node e, const CommitCheck& check = {});
 
 }  // namespace quadlasso

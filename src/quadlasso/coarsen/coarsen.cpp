@@ -1,0 +1,392 @@
+#include "quadlasso/coarsen/coarsen.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <chrono>
+#include <deque>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <set>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "quadlasso/coarsen/pull.h"
+#include "quadlasso/core/errors.h"
+#include "quadlasso/core/quality.h"
+#include "quadlasso/smooth/smooth.h"
+
+namespace quadlasso {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::size_t live_region_count(const QuadMesh& m, const Region& r) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < r.in.size() && i < m.quad_capacity(); ++i)
+    n += r.in[i] && !m.is_deleted(Quad(static_cast<std::uint32_t>(i)));
+  return n;
+}
+
+void region_quality(const QuadMesh& m, const Region& r, double& min_q, double& mean_q) {
+  min_q = DBL_MAX;
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < r.in.size() && i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (!r.in[i] || m.is_deleted(q)) continue;
+    const double sj = scaled_jacobian(m, q);
+    min_q = std::min(min_q, sj);
+    sum += sj;
+    ++n;
+  }
+  if (n == 0) min_q = 0;
+  mean_q = n ? sum / static_cast<double>(n) : 0;
+}
+
+// Nodes of live region quads may move.
+std::vector<std::uint8_t> movable_nodes(const QuadMesh& m, const Region& r) {
+  std::vector<std::uint8_t> mv(m.node_capacity(), 0);
+  for (std::size_t i = 0; i < r.in.size() && i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (!r.in[i] || m.is_deleted(q)) continue;
+    for (int k = 0; k < 4; ++k) mv[m.corner(q, k).idx()] = 1;
+  }
+  return mv;
+}
+
+using Edge = std::pair<std::uint32_t, std::uint32_t>;
+Edge edge_key(const std::pair<Node, Node>& e) {
+  return {std::min(e.first.idx(), e.second.idx()), std::max(e.first.idx(), e.second.idx())};
+}
+
+// One candidate of the selection: a lasso, or a whole lattice of small rings pulled together.
+struct Candidate {
+  std::vector<const LassoPlan*> plans;
+  bool has_ops = false;
+  //! Per quad, the edges through which the candidate's lassos enter and leave it.
+  std::unordered_map<std::uint32_t, std::vector<Edge>> edges;
+  std::set<std::uint32_t> nodes;
+  PullOutcome trial;
+  double shared = 0;  //!< half the quads it shares with partners it may be pulled with
+  std::string origin;
+};
+
+void add_shape(const QuadMesh& m, Candidate& c, const RungLasso& l) {
+  const std::size_t n = l.quads.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto in = k == 0 ? (l.closed ? l.rungs.back() : l.first_end) : l.rungs[k - 1];
+    const auto out = (!l.closed && k + 1 == n) ? l.last_end : l.rungs[k];
+    auto& list = c.edges[l.quads[k].idx()];
+    list.push_back(edge_key(in));
+    list.push_back(edge_key(out));
+    for (int i = 0; i < 4; ++i) c.nodes.insert(m.corner(l.quads[k], i).idx());
+  }
+}
+
+// Section 4.3: lassos pulled in one pass must not run side by side (no quad of one shares an edge
+// with a quad of the other), and where they share quads they must cross, or meet at a corner quad
+// they turn in from opposite sides: in each shared quad all their edges are different. Lassos with
+// corner operations share no quad (the operations would change the shared quads).
+bool compatible(const QuadMesh& m, const Candidate& a, const Candidate& b, std::size_t& shared) {
+  shared = 0;
+  for (const auto& [q, ea] : a.edges) {
+    auto it = b.edges.find(q);
+    if (it == b.edges.end()) continue;
+    if (a.has_ops || b.has_ops) return false;
+    std::set<Edge> all(ea.begin(), ea.end());
+    all.insert(it->second.begin(), it->second.end());
+    if (all.size() != ea.size() + it->second.size()) return false;
+    ++shared;
+  }
+  for (const auto& [q, ea] : a.edges) {
+    if (b.edges.count(q)) continue;
+    for (int e = 0; e < 4; ++e) {
+      const HalfEdge t = m.twin(half_edge(Quad(q), e));
+      if (!t.is_valid()) continue;
+      const std::uint32_t r = quad_of(t).idx();
+      if (b.edges.count(r) && !a.edges.count(r)) return false;
+    }
+  }
+  return true;
+}
+
+std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, std::vector<Candidate>& cands) {
+  std::unordered_map<std::uint32_t, std::vector<int>> at;
+  for (std::size_t i = 0; i < cands.size(); ++i)
+    for (std::uint32_t v : cands[i].nodes) at[v].push_back(static_cast<int>(i));
+  std::set<std::pair<int, int>> touching;
+  for (auto& [v, ids] : at)
+    for (std::size_t a = 0; a < ids.size(); ++a)
+      for (std::size_t b = a + 1; b < ids.size(); ++b) touching.insert(std::minmax(ids[a], ids[b]));
+  std::vector<std::pair<int, int>> conflicts;
+  for (auto [a, b] : touching) {
+    Candidate& ca = cands[static_cast<std::size_t>(a)];
+    Candidate& cb = cands[static_cast<std::size_t>(b)];
+    std::size_t shared = 0;
+    if (!compatible(m, ca, cb, shared)) {
+      conflicts.emplace_back(a, b);
+      continue;
+    }
+    ca.shared += 0.5 * static_cast<double>(shared);
+    cb.shared += 0.5 * static_cast<double>(shared);
+  }
+  return conflicts;
+}
+
+bool lasso_alive(const QuadMesh& m, const RungLasso& l) {
+  for (Quad q : l.quads)
+    if (m.is_deleted(q)) return false;
+  for (auto [a, b] : l.joins())
+    if (m.is_deleted(a) || m.is_deleted(b)) return false;
+  return true;
+}
+
+}  // namespace
+
+CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& opt) {
+  const auto t_start = Clock::now();
+  QuadMesh& m = j.mesh();
+  CoarsenReport rep;
+  region.in.resize(m.quad_capacity(), 0);
+  rep.region_before = live_region_count(m, region);
+  if (rep.region_before == 0) throw SpecError("the region selects no quads");
+  rep.goal = opt.goal ? *opt.goal : static_cast<std::size_t>(std::llround(opt.ratio * static_cast<double>(rep.region_before)));
+  if (rep.goal == 0) throw SpecError("the goal is zero quads: nothing to do (raise --ratio or --goal)");
+  rep.tolerance = opt.tolerance ? *opt.tolerance
+                                : std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(opt.tolerance_ratio * static_cast<double>(rep.goal))));
+  rep.quads_before = m.n_quads();
+
+  std::unique_ptr<PolylineGeometry> polyline;
+  const Geometry* geometry = opt.geometry;
+  if (!geometry) {
+    polyline = std::make_unique<PolylineGeometry>(m);
+    geometry = polyline.get();
+  }
+
+  PlanOptions po;
+  po.min_quality = opt.min_quality;
+  po.ops = opt.quality_ops;
+  if (opt.method == CoarsenMethod::adaptive_chord) po.ops.everywhere = true;
+
+  rep.stop_reason = "the goal is met";
+  for (int pass = 1; opt.max_passes <= 0 || pass <= opt.max_passes; ++pass) {
+    if (rep.removed + rep.tolerance >= rep.goal) break;
+    PassReport pr;
+    pr.pass = pass;
+    pr.journal_mark = j.mark();
+    region.in.resize(m.quad_capacity(), 1);  // quads made by operations belong to the region
+    region_quality(m, region, pr.min_quality_before, pr.mean_quality_before);
+
+    // Candidates.
+    auto t = Clock::now();
+    CandidateOptions co = opt.candidates;
+    if (opt.method == CoarsenMethod::adaptive_chord) co.small_rings = false;
+    std::vector<Lasso> lassos = candidate_lassos(m, region.in, co);
+    if (opt.method == CoarsenMethod::adaptive_chord)
+      lassos.erase(std::remove_if(lassos.begin(), lassos.end(), [](const Lasso& l) { return l.origin != "concentric 0"; }),
+                   lassos.end());
+    pr.candidates = lassos.size();
+    pr.seconds_candidates = since(t);
+
+    // Projection, with corner operations, then each pull tried for real and undone (the journal
+    // makes that exact): the selection sees what each pull alone gives. A lasso whose corner
+    // operations cost quads is offered without them too, and a lattice of small rings also as a
+    // whole (pulled together, its shared corner quads are removed once): the selection chooses.
+    t = Clock::now();
+    const std::vector<std::uint8_t> movable = movable_nodes(m, region);
+    PullOptions pull_opt;
+    pull_opt.smooth_iterations = opt.smooth_iterations;
+    pull_opt.max_valence = opt.max_valence;
+    pull_opt.movable = &movable;
+    std::deque<LassoPlan> plans;  // stable addresses
+    std::vector<Candidate> cands;
+    std::map<int, std::vector<const LassoPlan*>> families;
+    for (const Lasso& l : lassos) {
+      LassoPlan p = plan_lasso(j, l, geometry, po);
+      if (!p.projection.legal) continue;
+      if (opt.method == CoarsenMethod::adaptive_chord && p.corners_left > 0) continue;
+      std::vector<LassoPlan> variants;
+      if (!p.ops.empty() && opt.method == CoarsenMethod::lasso) {
+        LassoPlan plain;
+        plain.lasso = to_rungs(m, l);
+        plain.projection = p.projection;
+        variants.push_back(std::move(plain));
+      }
+      variants.push_back(std::move(p));
+      for (LassoPlan& v : variants) {
+        PullOutcome trial = try_pull(j, v, geometry, pull_opt);
+        if (!trial.ok || trial.removed == 0 || trial.min_quality < opt.min_quality) continue;
+        v.removed = trial.removed;
+        plans.push_back(std::move(v));
+        const LassoPlan* pp = &plans.back();
+        Candidate c;
+        c.plans = {pp};
+        c.has_ops = !pp->ops.empty();
+        c.origin = pp->lasso.origin;
+        add_shape(m, c, pp->lasso);
+        c.trial = std::move(trial);
+        cands.push_back(std::move(c));
+        if (pp->lasso.family >= 0 && pp->ops.empty()) families[pp->lasso.family].push_back(pp);
+      }
+    }
+    for (auto& [family, members] : families) {
+      if (members.size() < 2) continue;
+      PullOutcome trial;
+      {
+        const std::size_t mark = j.mark();
+        trial = pull_lassos(j, members, geometry, pull_opt);
+        j.undo_to(mark);
+      }
+      if (!trial.ok || trial.removed == 0 || trial.min_quality < opt.min_quality) continue;
+      Candidate c;
+      c.plans = members;
+      c.origin = fmt::format("lattice of {} rings", members.size());
+      for (const LassoPlan* p : members) add_shape(m, c, p->lasso);
+      c.trial = std::move(trial);
+      cands.push_back(std::move(c));
+    }
+    pr.feasible = cands.size();
+    pr.seconds_projection = since(t);
+
+    // Selection.
+    t = Clock::now();
+    SelectionProblem sp;
+    sp.goal = rep.goal - rep.removed;
+    sp.tolerance = rep.tolerance;
+    sp.min_quality = opt.min_quality;
+    sp.conflicts = conflicts_of(m, cands);
+    for (const Candidate& c : cands) {
+      // Quads shared with possible partners count half: the selection adds counts up.
+      const double est = static_cast<double>(c.trial.removed) - c.shared;
+      sp.candidates.push_back({static_cast<std::size_t>(std::max(1.0, std::round(est))), c.trial.min_quality});
+    }
+    const Selection sel = select_lassos(sp, opt.selection);
+    pr.bb_nodes = sel.nodes_explored;
+    pr.bb_optimal = sel.optimal;
+    pr.bb_components = sel.components;
+    pr.chosen = sel.chosen.size();
+    pr.projected_min_quality = sel.min_quality;
+    pr.seconds_selection = since(t);
+    if (sel.chosen.empty()) {
+      rep.stop_reason = "no feasible lasso is left";
+      break;
+    }
+
+    // Pulls: chosen candidates that touch are pulled together, as one stitch.
+    t = Clock::now();
+    std::vector<Node> stitched;
+    std::vector<int> parent(cands.size());
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+    auto root = [&](int x) {
+      while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)];
+      return x;
+    };
+    {
+      std::unordered_map<std::uint32_t, int> owner;
+      for (int idx : sel.chosen)
+        for (std::uint32_t v : cands[static_cast<std::size_t>(idx)].nodes) {
+          auto [it, fresh] = owner.emplace(v, idx);
+          if (!fresh) {
+            const int a = root(idx), b = root(it->second);
+            if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+          }
+        }
+    }
+    std::map<int, std::vector<const LassoPlan*>> clusters;
+    for (int idx : sel.chosen)
+      for (const LassoPlan* p : cands[static_cast<std::size_t>(idx)].plans) clusters[root(idx)].push_back(p);
+    auto account = [&](const PullOutcome& out, std::size_t n_lassos) {
+      pr.pulled += n_lassos;
+      pr.removed += out.removed;
+      for (const CornerOp& op : out.ops) {
+        if (op.kind == CornerOp::Kind::edge_swap) ++pr.edge_swaps;
+        if (op.kind == CornerOp::Kind::face_open) ++pr.face_opens;
+        if (op.kind == CornerOp::Kind::template_insertion) ++pr.templates;
+      }
+      stitched.insert(stitched.end(), out.stitched.begin(), out.stitched.end());
+    };
+    for (auto& [r, group] : clusters) {
+      bool alive = true;
+      for (const LassoPlan* p : group) alive = alive && lasso_alive(m, p->lasso);
+      if (alive && group.size() > 1) {
+        const PullOutcome out = pull_lassos(j, group, geometry, pull_opt);
+        if (out.ok) {
+          account(out, group.size());
+          continue;
+        }
+      }
+      // One by one: a single lasso, or a cluster whose joint pull was refused.
+      for (const LassoPlan* p : group) {
+        if (!lasso_alive(m, p->lasso)) {
+          ++pr.refused;
+          continue;
+        }
+        const PullOutcome out = pull_lasso(j, *p, geometry, pull_opt);
+        if (!out.ok) {
+          ++pr.refused;
+          continue;
+        }
+        account(out, 1);
+      }
+    }
+    pr.seconds_pull = since(t);
+
+    // Smoothing around everything stitched this pass: two rings of movable nodes.
+    t = Clock::now();
+    {
+      std::set<Node> ring;
+      std::vector<Node> frontier;
+      for (Node v : stitched)
+        if (!m.is_deleted(v) && ring.insert(v).second) frontier.push_back(v);
+      std::vector<Node> nb;
+      for (int depth = 0; depth < 2; ++depth) {
+        std::vector<Node> next_frontier;
+        for (Node v : frontier) {
+          m.neighbours(v, nb);
+          for (Node w : nb)
+            if (ring.insert(w).second) next_frontier.push_back(w);
+        }
+        frontier.swap(next_frontier);
+      }
+      std::vector<Node> free;
+      for (Node v : ring)
+        if (!m.is_deleted(v) && (v.idx() >= movable.size() || movable[v.idx()])) free.push_back(v);
+      SmoothOptions so;
+      so.iterations = opt.smooth_iterations;
+      if (!free.empty()) smooth_nodes(j, free, geometry, so);
+    }
+    pr.seconds_smooth = since(t);
+
+    region.in.resize(m.quad_capacity(), 1);
+    region_quality(m, region, pr.min_quality_after, pr.mean_quality_after);
+    rep.removed += pr.removed;
+    rep.passes.push_back(pr);
+    if (opt.progress) opt.progress(pass, rep.removed, live_region_count(m, region));
+    if (pr.removed == 0) {
+      rep.stop_reason = "no feasible lasso is left";
+      break;
+    }
+    if (opt.max_passes > 0 && pass == opt.max_passes && rep.removed + rep.tolerance < rep.goal) rep.stop_reason = "--max-passes reached";
+  }
+  region.in.resize(m.quad_capacity(), 1);
+  rep.region_after = live_region_count(m, region);
+  rep.quads_after = m.n_quads();
+  rep.reached = rep.removed + rep.tolerance >= rep.goal;
+  if (rep.reached) rep.stop_reason = "the goal is met";
+  if (!rep.reached)
+    rep.warnings.push_back(fmt::format("the goal was not met: removed {} of the {} quads asked ({} short; {})", rep.removed,
+                                       rep.goal, rep.goal - rep.removed, rep.stop_reason));
+  rep.seconds = since(t_start);
+  return rep;
+}
+
+CoarsenReport coarsen(QuadMesh& m, const Region& region, const CoarsenOptions& options) {
+  Journal j(m);
+  return coarsen(j, region, options);
+}
+
+}  // namespace quadlasso

@@ -1,0 +1,90 @@
+#pragma once
+//! \file coarsen.h
+//! The pass driver: `quadlasso::coarsen(mesh, region, options)`.
+//!
+//! Lasso method (paper, section 4), pass by pass: candidate lassos in the region (concentric and
+//! small) -> each projected, with its corner quality operations -> a feasible set chosen by
+//! branch and bound (goal, minimum quality, no two lassos side by side) -> each pulled, stitched
+//! and smoothed locally -> the region shrinks by what was removed -> next pass, until the goal is
+//! met or nothing feasible is left.
+//!
+//! Adaptive chord method (section 3): each pass turns the region's bounding lasso into one chord
+//! (a quality operation at every corner) and pulls it.
+//!
+//! Only quads of the region and nodes of region quads change; a quad that shares no node with the
+//! region is untouched, bit for bit. Every edit goes through the journal, so the whole run, or any
+//! number of its last passes, can be undone exactly.
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "quadlasso/coarsen/corner_ops.h"
+#include "quadlasso/coarsen/lasso.h"
+#include "quadlasso/coarsen/region.h"
+#include "quadlasso/coarsen/selection.h"
+#include "quadlasso/core/geometry.h"
+#include "quadlasso/history/journal.h"
+
+namespace quadlasso {
+
+enum class CoarsenMethod { lasso, adaptive_chord };
+
+struct CoarsenOptions {
+  CoarsenMethod method = CoarsenMethod::lasso;
+  //! The goal: quads to remove. Unset: `ratio` times the region's quads.
+  std::optional<std::size_t> goal;
+  double ratio = 0.5;
+  //! Tolerance on the goal. Unset: `tolerance_ratio` times the goal (at least 1).
+  std::optional<std::size_t> tolerance;
+  double tolerance_ratio = 0.1;
+  double min_quality = 0.3;    //!< projected minimum scaled Jacobian a pulled lasso must keep
+  int max_valence = 5;         //!< no stitched interior node may get more quads than this
+  int max_passes = 0;          //!< 0: until the goal is met or nothing feasible is left
+  QualityOpSet quality_ops;
+  CandidateOptions candidates;
+  SelectionOptions selection;
+  int smooth_iterations = 6;
+  //! Curve geometry for sliding boundary nodes; null: the input mesh's polylines are used.
+  const Geometry* geometry = nullptr;
+  //! Called after each pass (pass number, quads removed so far, quads left in the region).
+  std::function<void(int, std::size_t, std::size_t)> progress;
+};
+
+struct PassReport {
+  int pass = 0;
+  std::size_t candidates = 0, feasible = 0, chosen = 0, pulled = 0, refused = 0;
+  std::size_t removed = 0;
+  std::size_t edge_swaps = 0, face_opens = 0, templates = 0;
+  std::size_t bb_nodes = 0;
+  bool bb_optimal = true;
+  std::size_t bb_components = 0;
+  double projected_min_quality = 0;
+  double min_quality_before = 0, mean_quality_before = 0;
+  double min_quality_after = 0, mean_quality_after = 0;
+  double seconds_candidates = 0, seconds_projection = 0, seconds_selection = 0, seconds_pull = 0, seconds_smooth = 0;
+  std::size_t journal_mark = 0;  //!< journal position at the start of the pass
+};
+
+struct CoarsenReport {
+  std::size_t quads_before = 0, quads_after = 0;
+  std::size_t region_before = 0, region_after = 0;
+  std::size_t goal = 0, tolerance = 0, removed = 0;
+  bool reached = false;
+  std::string stop_reason;
+  std::vector<PassReport> passes;
+  std::vector<std::string> warnings;
+  double seconds = 0;
+};
+
+//! Coarsens `region` of the mesh through the journal `j` (which must wrap the mesh). Throws
+//! SpecError for an empty region or a goal of zero; an impossible goal gives the best feasible
+//! result and a warning in the report saying how far it fell short.
+CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& options);
+
+//! Convenience: coarsens with a journal of its own (the edits cannot be undone afterwards).
+CoarsenReport coarsen(QuadMesh& m, const Region& region, const CoarsenOptions& options);
+
+}  // namespace quadlasso

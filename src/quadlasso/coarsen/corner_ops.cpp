@@ -1,0 +1,442 @@
+#include "quadlasso/coarsen/corner_ops.h"
+
+#include <algorithm>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <fmt/format.h>
+
+#include "quadlasso/core/errors.h"
+#include "quadlasso/ops/corner_template.h"
+#include "quadlasso/ops/edge_swap.h"
+#include "quadlasso/ops/face_open.h"
+
+namespace quadlasso {
+
+QualityOpSet parse_quality_ops(const std::string& spec) {
+  QualityOpSet s;
+  if (spec == "auto") return s;
+  if (spec == "none") {
+    s.edge_swap = s.face_open = s.template_insertion = false;
+    return s;
+  }
+  s.edge_swap = s.face_open = s.template_insertion = false;
+  std::stringstream ss(spec);
+  std::string item;
+  bool any = false;
+  while (std::getline(ss, item, ',')) {
+    if (item == "edge-swap") s.edge_swap = true;
+    else if (item == "face-open") s.face_open = true;
+    else if (item == "template") s.template_insertion = true;
+    else if (item == "everywhere") s.everywhere = true;
+    else
+      throw InputError(fmt::format("--quality-ops: unknown operation '{}' (use auto, none, or a list of edge-swap, "
+                                   "face-open, template)",
+                                   item),
+                       ExitCode::usage);
+    any = true;
+  }
+  if (!any) throw InputError("--quality-ops is empty (use auto, none, or a list of edge-swap, face-open, template)", ExitCode::usage);
+  return s;
+}
+
+const char* to_string(CornerOp::Kind k) {
+  switch (k) {
+    case CornerOp::Kind::edge_swap: return "edge swap";
+    case CornerOp::Kind::face_open: return "face open";
+    case CornerOp::Kind::template_insertion: return "template insertion";
+  }
+  return "?";
+}
+
+std::vector<std::pair<Node, Node>> RungLasso::joins() const {
+  std::vector<std::pair<Node, Node>> j = rungs;
+  if (!closed) {
+    j.push_back(first_end);
+    j.push_back(last_end);
+  }
+  return j;
+}
+
+RungLasso to_rungs(const QuadMesh& m, const Lasso& l) {
+  RungLasso r;
+  r.quads = l.quads;
+  r.closed = l.closed;
+  r.origin = l.origin;
+  r.family = l.family;
+  for (HalfEdge h : l.exits) r.rungs.emplace_back(m.from(h), m.to(h));
+  if (!l.closed) {
+    r.first_end = {m.from(l.first_end), m.to(l.first_end)};
+    r.last_end = {m.from(l.last_end), m.to(l.last_end)};
+  }
+  return r;
+}
+
+namespace {
+
+HalfEdge edge_of(const QuadMesh& m, Quad q, Node a, Node b) {
+  for (int k = 0; k < 4; ++k) {
+    const HalfEdge h = half_edge(q, k);
+    if ((m.from(h) == a && m.to(h) == b) || (m.from(h) == b && m.to(h) == a)) return h;
+  }
+  return {};
+}
+
+bool same_edge(const std::pair<Node, Node>& e, Node a, Node b) {
+  return (e.first == a && e.second == b) || (e.first == b && e.second == a);
+}
+
+bool shares_node(const std::pair<Node, Node>& x, const std::pair<Node, Node>& y) {
+  return x.first == y.first || x.first == y.second || x.second == y.first || x.second == y.second;
+}
+
+std::size_t n_rungs(const RungLasso& l) { return l.rungs.size(); }
+
+// Entry and exit edges of quads[k].
+std::pair<Node, Node> entry_of(const RungLasso& l, std::size_t k) {
+  if (k == 0) return l.closed ? l.rungs.back() : l.first_end;
+  return l.rungs[k - 1];
+}
+std::pair<Node, Node> exit_of(const RungLasso& l, std::size_t k) {
+  if (!l.closed && k + 1 == l.quads.size()) return l.last_end;
+  return l.rungs[k];
+}
+
+bool corner_at(const RungLasso& l, std::size_t k) { return shares_node(entry_of(l, k), exit_of(l, k)); }
+
+RungLasso rotated(const RungLasso& l, std::size_t r) {
+  RungLasso o = l;
+  const std::size_t n = l.quads.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    o.quads[i] = l.quads[(i + r) % n];
+    o.rungs[i] = l.rungs[(i + r) % n];
+  }
+  return o;
+}
+
+Lasso to_half_edges(const QuadMesh& m, const RungLasso& r, bool& ok) {
+  Lasso l;
+  l.quads = r.quads;
+  l.closed = r.closed;
+  l.origin = r.origin;
+  ok = true;
+  for (std::size_t k = 0; k < r.rungs.size(); ++k) {
+    const HalfEdge h = edge_of(m, r.quads[k], r.rungs[k].first, r.rungs[k].second);
+    if (!h.is_valid()) ok = false;
+    l.exits.push_back(h);
+  }
+  if (!r.closed && ok) {
+    l.first_end = edge_of(m, r.quads.front(), r.first_end.first, r.first_end.second);
+    l.last_end = edge_of(m, r.quads.back(), r.last_end.first, r.last_end.second);
+    ok = l.first_end.is_valid() && l.last_end.is_valid();
+  }
+  return l;
+}
+
+// Re-routes the lasso after an edit changed its quads at positions s..e: from the rung before s,
+// walk straight (through opposite edges) until the rung after e.
+bool reroute(const QuadMesh& m, const RungLasso& l, std::size_t s, std::size_t e, RungLasso& out) {
+  const std::size_t n = l.quads.size();
+  if (s == 0 || e + 1 >= n) return false;  // callers rotate closed lassos; open ends are not changed
+  const auto rs = l.rungs[s - 1];
+  const auto re = exit_of(l, e);
+  const Quad before = l.quads[s - 1];
+  if (m.is_deleted(before)) return false;
+  HalfEdge h = edge_of(m, before, rs.first, rs.second);
+  if (!h.is_valid()) return false;
+  HalfEdge entry = m.twin(h);
+  std::vector<Quad> walked;
+  std::vector<std::pair<Node, Node>> inner;
+  for (std::size_t steps = 0; steps < (e - s + 1) + 4; ++steps) {
+    if (!entry.is_valid()) return false;
+    walked.push_back(quad_of(entry));
+    const HalfEdge exit = opposite_in_quad(entry);
+    if (same_edge(re, m.from(exit), m.to(exit))) {
+      const HalfEdge t = m.twin(exit);
+      if (e + 1 < n && (!t.is_valid() || quad_of(t) != l.quads[e + 1])) return false;
+      out = l;
+      out.quads.clear();
+      out.rungs.clear();
+      for (std::size_t i = 0; i < s; ++i) {
+        out.quads.push_back(l.quads[i]);
+        out.rungs.push_back(l.rungs[i]);
+      }
+      for (std::size_t i = 0; i < walked.size(); ++i) {
+        out.quads.push_back(walked[i]);
+        out.rungs.push_back(i + 1 < walked.size() ? inner[i] : re);
+      }
+      for (std::size_t i = e + 1; i < n; ++i) {
+        out.quads.push_back(l.quads[i]);
+        if (i < l.rungs.size()) out.rungs.push_back(l.rungs[i]);
+      }
+      bool ok = false;
+      const Lasso check = to_half_edges(m, out, ok);
+      return ok && lasso_defect(m, check).empty();
+    }
+    inner.emplace_back(m.from(exit), m.to(exit));
+    entry = m.twin(exit);
+  }
+  return false;
+}
+
+CommitCheck topological() {
+  CommitCheck c;
+  c.require_positive = false;
+  return c;
+}
+
+bool apply_op(Journal& j, const CornerOp& op) {
+  const QuadMesh& m = j.mesh();
+  switch (op.kind) {
+    case CornerOp::Kind::edge_swap: {
+      HalfEdge h = m.find_half_edge(op.a, op.b);
+      if (!h.is_valid()) h = m.find_half_edge(op.b, op.a);
+      if (!h.is_valid()) return false;
+      return swap_edge(j, h, op.clockwise ? Spin::clockwise : Spin::counter_clockwise, topological());
+    }
+    case CornerOp::Kind::face_open: {
+      const HalfEdge ha = m.find_half_edge(op.a, op.b), hb = m.find_half_edge(op.a, op.c);
+      if (!ha.is_valid() || !hb.is_valid()) return false;
+      return open_face(j, ha, hb, topological()).is_valid();
+    }
+    case CornerOp::Kind::template_insertion: {
+      if (m.is_deleted(op.quad)) return false;
+      int k = -1;
+      for (int i = 0; i < 4; ++i)
+        if (m.corner(op.quad, i) == op.corner) k = i;
+      if (k < 0) return false;
+      CornerTemplate t;
+      return insert_corner_template(j, op.quad, k, t, topological());
+    }
+  }
+  return false;
+}
+
+// The lasso positions whose quads the journal records since `mark` changed or removed.
+bool changed_span(const Journal& j, std::size_t mark, const RungLasso& l, std::size_t& s, std::size_t& e) {
+  std::unordered_map<std::uint32_t, std::size_t> pos;
+  for (std::size_t k = 0; k < l.quads.size(); ++k) pos[l.quads[k].idx()] = k;
+  bool any = false;
+  const auto& recs = j.records();
+  for (std::size_t r = mark; r < recs.size(); ++r) {
+    const EditRecord& rec = recs[r];
+    if (rec.kind != EditRecord::Kind::set_corners && rec.kind != EditRecord::Kind::delete_quad) continue;
+    auto it = pos.find(rec.index);
+    if (it == pos.end()) continue;
+    if (!any) s = e = it->second;
+    s = std::min(s, it->second);
+    e = std::max(e, it->second);
+    any = true;
+  }
+  return any;
+}
+
+struct Window {
+  std::vector<Quad> remove;
+  std::vector<std::pair<Node, Node>> joins;
+  std::vector<Node> focus;
+};
+
+// The quads and rungs of positions s-2..e+2 (clamped), focused on the rungs around s..e.
+Window window(const RungLasso& l, std::size_t s, std::size_t e) {
+  Window w;
+  const std::size_t n = l.quads.size();
+  const std::size_t lo = s >= 2 ? s - 2 : 0, hi = std::min(n - 1, e + 2);
+  for (std::size_t k = lo; k <= hi; ++k) w.remove.push_back(l.quads[k]);
+  for (std::size_t k = lo; k <= hi; ++k) {
+    if (k < n_rungs(l) && (k < hi || l.closed)) w.joins.push_back(l.rungs[k]);
+    if (k > 0 && k == lo) w.joins.push_back(l.rungs[k - 1]);
+  }
+  if (!l.closed && lo == 0) w.joins.push_back(l.first_end);
+  if (!l.closed && hi == n - 1) w.joins.push_back(l.last_end);
+  for (std::size_t k = s >= 1 ? s - 1 : 0; k <= e && k < n_rungs(l); ++k) {
+    w.focus.push_back(l.rungs[k].first);
+    w.focus.push_back(l.rungs[k].second);
+  }
+  return w;
+}
+
+// Higher is better. Quality first, but a stitch that makes a node of valence 6 or more loses to
+// any that does not, and fewer merged nodes count as progress on a jagged stretch even while its
+// quality is still hopeless (a long chain of corners only resolves after several operations).
+double score(const Projection& p) {
+  double s = p.min_quality;
+  if (p.max_valence >= 6) s -= 2.0 + 0.1 * (p.max_valence - 5);
+  if (p.max_group > 3) s -= 0.05 * static_cast<double>(p.max_group - 3);
+  return s;
+}
+
+struct Trial {
+  CornerOp op;
+  double score = -1e300;
+  Projection projection;
+  std::size_t s = 0, e = 0;
+};
+
+}  // namespace
+
+namespace {
+
+// The options worth trying at corner position k of the lasso (whose next position k+1 may be a
+// corner too, making a jagged pair).
+std::vector<CornerOp> options_at(const QuadMesh& m, const RungLasso& l, std::size_t k, bool jagged_next,
+                                 const QualityOpSet& ops) {
+  std::vector<CornerOp> options;
+  if (ops.face_open && jagged_next) {
+    // Split a node of the rung between the two corners along two edges not of one quad.
+    std::vector<HalfEdge> out;
+    for (Node v : {l.rungs[k].first, l.rungs[k].second}) {
+      if (m.is_boundary(v) || m.classification(v).dim != GeomDim::surface) continue;
+      m.outgoing(v, out);
+      const std::size_t val = out.size();
+      if (val < 4) continue;
+      for (std::size_t a = 0; a < val; ++a)
+        for (std::size_t b = a + 2; b < val; ++b) {
+          if ((b + 1) % val == a) continue;
+          CornerOp op(CornerOp::Kind::face_open);
+          op.a = v;
+          op.b = m.to(out[a]);
+          op.c = m.to(out[b]);
+          options.push_back(op);
+        }
+    }
+  }
+  if (ops.edge_swap)
+    for (std::size_t r : {k - 1, k})
+      for (bool cw : {false, true}) {
+        CornerOp op(CornerOp::Kind::edge_swap);
+        op.a = l.rungs[r].first;
+        op.b = l.rungs[r].second;
+        op.clockwise = cw;
+        options.push_back(op);
+      }
+  if (ops.template_insertion) {
+    const auto in = entry_of(l, k), out = exit_of(l, k);
+    Node i;
+    for (Node x : {in.first, in.second})
+      if (x == out.first || x == out.second) i = x;
+    if (i.is_valid()) {
+      CornerOp op(CornerOp::Kind::template_insertion);
+      op.quad = l.quads[k];
+      op.corner = i;
+      options.push_back(op);
+    }
+  }
+  return options;
+}
+
+std::size_t count_corners(const RungLasso& l) {
+  std::size_t c = 0;
+  for (std::size_t k = 0; k < l.quads.size(); ++k) c += corner_at(l, k);
+  return c;
+}
+
+}  // namespace
+
+LassoPlan plan_lasso(Journal& j, const Lasso& lasso, const Geometry* geometry, const PlanOptions& opt) {
+  const QuadMesh& m = j.mesh();
+  LassoPlan plan;
+  plan.lasso = to_rungs(m, lasso);
+  plan.projection = project_pull(m, plan.lasso.quads, plan.lasso.joins(), geometry, opt.projection);
+  plan.removed = plan.projection.removed > plan.projection.valence_repairs ? plan.projection.removed - plan.projection.valence_repairs : 0;
+  plan.corners_left = count_corners(plan.lasso);
+  if (!plan.projection.legal || !opt.ops.any() || plan.lasso.quads.size() < 4 || plan.corners_left == 0) return plan;
+
+  RungLasso l = plan.lasso;
+  if (l.closed) {
+    // Start on a straight stretch (two straight quads in a row), so no corner run wraps round.
+    const std::size_t n = l.quads.size();
+    std::size_t rot = n;
+    for (std::size_t k = 0; k < n && rot == n; ++k)
+      if (!corner_at(l, k) && !corner_at(l, (k + n - 1) % n)) rot = k;
+    if (rot == n) return plan;
+    l = rotated(l, rot);
+  }
+  const RungLasso start = l;
+
+  // Sweep along the loop: at each corner whose local projection falls short, try every option
+  // (for real, then undone) and keep the best; it stays applied while the sweep goes on, so the
+  // corners after it are judged on the mesh as it will be. Everything is undone at the end.
+  const std::size_t plan_mark = j.mark();
+  const std::size_t before_quads = m.n_quads();
+  std::vector<CornerOp> kept;
+  std::size_t k = 2;
+  while (k + 2 < l.quads.size()) {
+    if (!corner_at(l, k)) {
+      ++k;
+      continue;
+    }
+    const bool jagged_next = k + 3 < l.quads.size() && corner_at(l, k + 1);
+    const Window w0 = window(l, k, jagged_next ? k + 1 : k);
+    const Projection base = project_pull(m, w0.remove, w0.joins, geometry, opt.projection, w0.focus);
+    if (!base.legal || (!opt.ops.everywhere && base.min_quality >= opt.min_quality && base.max_valence < 6)) {
+      ++k;
+      continue;
+    }
+    Trial best;
+    RungLasso best_routed;
+    for (const CornerOp& op : options_at(m, l, k, jagged_next, opt.ops)) {
+      const std::size_t mark = j.mark();
+      if (!apply_op(j, op)) continue;
+      std::size_t s = 0, e = 0;
+      RungLasso routed;
+      if (changed_span(j, mark, l, s, e) && s >= 1 && reroute(m, l, s, e, routed)) {
+        const long new_e = static_cast<long>(e) + static_cast<long>(routed.quads.size()) - static_cast<long>(l.quads.size());
+        const Window w = window(routed, s, static_cast<std::size_t>(std::max(static_cast<long>(s), new_e)));
+        const Projection p = project_pull(m, w.remove, w.joins, geometry, opt.projection, w.focus);
+        if (p.legal && score(p) > best.score) {
+          best.op = op;
+          best.score = score(p);
+          best.projection = p;
+          best.s = s;
+          best.e = static_cast<std::size_t>(std::max(static_cast<long>(s), new_e));
+          best_routed = std::move(routed);
+        }
+      }
+      j.undo_to(mark);
+    }
+    if (best.score > score(base) + 1e-9 && apply_op(j, best.op)) {
+      best.op.quality_before = base.min_quality;
+      best.op.quality_after = best.projection.min_quality;
+      kept.push_back(best.op);
+      l = best_routed;
+      k = best.e + 1;  // the next corner is judged with this one done
+    } else {
+      ++k;
+    }
+  }
+  if (kept.empty()) {
+    j.undo_to(plan_mark);
+    return plan;
+  }
+  const Projection full = project_pull(m, l.quads, l.joins(), geometry, opt.projection);
+  const std::size_t added = m.n_quads() > before_quads ? m.n_quads() - before_quads : 0;
+  const std::size_t corners_left = count_corners(l);
+  j.undo_to(plan_mark);
+  if (!full.legal || score(full) <= score(plan.projection)) return plan;
+  // The operations are re-applied in this order at pull time; they refer to nodes and quads, but
+  // re-routing needs the rotated order the sweep used.
+  plan.lasso = start;
+  plan.ops = kept;
+  plan.projection = full;
+  plan.removed = full.removed > added + full.valence_repairs ? full.removed - added - full.valence_repairs : 0;
+  plan.corners_left = corners_left;
+  return plan;
+}
+
+bool apply_corner_ops(Journal& j, const LassoPlan& plan, RungLasso& routed) {
+  routed = plan.lasso;
+  for (const CornerOp& op : plan.ops) {
+    const std::size_t mark = j.mark();
+    if (!apply_op(j, op)) return false;
+    std::size_t s = 0, e = 0;
+    RungLasso next;
+    if (!changed_span(j, mark, routed, s, e) || !reroute(j.mesh(), routed, s, e, next)) return false;
+    routed = next;
+  }
+  return true;
+}
+
+}  // namespace quadlasso

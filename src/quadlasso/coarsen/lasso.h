@@ -1,0 +1,65 @@
+#pragma once
+//! \file lasso.h
+//! Lassos (paper, section 4): loops of quads, each sharing an edge with the next, that separate an
+//! inside from an outside. Pulling one removes its quads and stitches the nodes joined by the edges
+//! between consecutive quads (its *rungs*).
+//!
+//! Where a region meets the domain boundary, its lassos end there: a lasso then runs along the
+//! region's border inside the domain from one boundary edge to another, and those two end edges
+//! are rungs too (they collapse along the boundary curve, as the ends of a pulled straight chord
+//! do). A region whose border is entirely the domain boundary gets a closed lasso along it; its
+//! pull is legal only where the boundary turns smoothly (a corner quad there would merge nodes of
+//! two curves, which the stitch refuses).
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "quadlasso/core/quad_mesh.h"
+
+namespace quadlasso {
+
+struct Lasso {
+  std::vector<Quad> quads;  //!< in order along the loop
+  //! exits[k]: the half-edge of quads[k] shared with quads[k+1] (closed: the last leads to the
+  //! first). Open lassos have one exit fewer than quads.
+  std::vector<HalfEdge> exits;
+  bool closed = true;
+  HalfEdge first_end, last_end;  //!< open lassos: the boundary half-edges of the end quads
+  std::string origin;            //!< how it was found ("concentric 2", "ring at quad 1234")
+  int family = -1;               //!< small rings of one lattice share a family number
+
+  std::size_t size() const { return quads.size(); }
+  //! The node pairs to stitch: both ends of every rung.
+  std::vector<std::pair<Node, Node>> joins(const QuadMesh& m) const;
+  //! The half-edge through which quads[k] is entered (invalid for the first quad of an open lasso).
+  HalfEdge entry(const QuadMesh& m, std::size_t k) const;
+  //! quads[k] turns: it is entered and left through adjacent edges.
+  bool is_corner(const QuadMesh& m, std::size_t k) const;
+};
+
+//! Why a loop of quads cannot be pulled as one lasso, or "" when it can. `culprits`, when given,
+//! receives the quads at fault (met twice, or running alongside each other).
+std::string lasso_defect(const QuadMesh& m, const Lasso& l, std::vector<Quad>* culprits = nullptr);
+
+//! The lassos bounding a set of quads (flags per quad index): one per boundary polygon of the set,
+//! or, where a polygon meets the domain boundary, one open lasso per stretch of it inside the
+//! domain. Loops that are not simple (a quad met twice) or that run alongside themselves are left
+//! out. Deterministic.
+std::vector<Lasso> bounding_lassos(const QuadMesh& m, const std::vector<std::uint8_t>& in_set);
+
+//! Section 4.3, "forming a set of available lassos": the concentric lassos (the region's border
+//! quads, peeled layer by layer) and the small lassos (the ring of quads one layer around a quad),
+//! seeded on a lattice so that neighbouring rings share one corner quad; all inside the region.
+struct CandidateOptions {
+  bool concentric = true;
+  bool small_rings = true;
+  std::size_t max_small_rings = 100000;  //!< at most this many small rings
+  std::size_t all_rings_up_to = 2000;    //!< regions up to this size get a ring around every quad
+};
+std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::uint8_t>& region,
+                                    const CandidateOptions& options = {});
+
+}  // namespace quadlasso

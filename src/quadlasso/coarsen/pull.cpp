@@ -1,0 +1,189 @@
+#include "quadlasso/coarsen/pull.h"
+
+#include <algorithm>
+#include <set>
+
+#include "quadlasso/core/quality.h"
+#include "quadlasso/ops/collapse.h"
+#include "quadlasso/ops/doublet.h"
+#include "quadlasso/ops/face_open.h"
+#include "quadlasso/smooth/smooth.h"
+
+namespace quadlasso {
+
+namespace {
+
+// The worst scaled Jacobian of every live quad the edits since `mark` changed, added or moved a
+// corner of.
+double worst_since(const Journal& j, std::size_t mark) {
+  const QuadMesh& m = j.mesh();
+  std::set<Quad> quads;
+  std::vector<Quad> fan;
+  const auto& recs = j.records();
+  for (std::size_t r = mark; r < recs.size(); ++r) {
+    const EditRecord& rec = recs[r];
+    switch (rec.kind) {
+      case EditRecord::Kind::add_quad:
+      case EditRecord::Kind::set_corners:
+        if (rec.index < m.quad_capacity()) quads.insert(Quad(rec.index));
+        break;
+      case EditRecord::Kind::move_node:
+      case EditRecord::Kind::add_node:
+        if (rec.index < m.node_capacity() && !m.is_deleted(Node(rec.index))) {
+          m.quads_around(Node(rec.index), fan);
+          quads.insert(fan.begin(), fan.end());
+        }
+        break;
+      default:
+        break;
+    }
+  }
+  double w = 2.0;
+  for (Quad q : quads)
+    if (!m.is_deleted(q)) w = std::min(w, scaled_jacobian(m, q));
+  return w;
+}
+
+// Splits an interior node of too high valence in two by a face open along two opposite edges,
+// choosing the pair that leaves the best quads after a local smoothing.
+bool split_node(Journal& j, Node v, const Geometry* geometry, int iterations) {
+  QuadMesh& m = j.mesh();
+  std::vector<HalfEdge> out;
+  m.outgoing(v, out);
+  const std::size_t val = out.size();
+  if (val < 4) return false;
+  CommitCheck topo;
+  topo.require_positive = false;
+  auto attempt = [&](std::size_t offset) {
+    const Quad fresh = open_face(j, out[offset], out[(offset + val / 2) % val], topo);
+    if (!fresh.is_valid()) return false;
+    std::vector<Node> local{v, m.corner(fresh, 2)};
+    std::vector<Node> nb;
+    for (Node x : {v, m.corner(fresh, 2)}) {
+      m.neighbours(x, nb);
+      for (Node y : nb)
+        if (m.classification(y).dim == GeomDim::surface && !m.is_boundary(y)) local.push_back(y);
+    }
+    std::sort(local.begin(), local.end());
+    local.erase(std::unique(local.begin(), local.end()), local.end());
+    SmoothOptions so;
+    so.iterations = iterations;
+    smooth_nodes(j, local, geometry, so);
+    return true;
+  };
+  double best = -3;
+  std::size_t best_offset = val;
+  for (std::size_t offset = 0; offset < (val + 1) / 2; ++offset) {
+    const std::size_t mark = j.mark();
+    m.outgoing(v, out);
+    if (attempt(offset)) {
+      const double w = worst_since(j, mark);
+      if (w > best) {
+        best = w;
+        best_offset = offset;
+      }
+    }
+    j.undo_to(mark);
+  }
+  if (best_offset == val) return false;
+  m.outgoing(v, out);
+  return attempt(best_offset);
+}
+
+}  // namespace
+
+PullOutcome pull_lasso(Journal& j, const LassoPlan& plan, const Geometry* geometry, const PullOptions& opt) {
+  return pull_lassos(j, {&plan}, geometry, opt);
+}
+
+PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, const Geometry* geometry,
+                        const PullOptions& opt) {
+  PullOutcome out;
+  QuadMesh& m = j.mesh();
+  const std::size_t mark = j.mark();
+  const std::size_t before = m.n_quads();
+  auto fail = [&](const std::string& why) {
+    j.undo_to(mark);
+    out = PullOutcome{};
+    out.why = why;
+    return out;
+  };
+  std::vector<Quad> quads;
+  std::vector<std::pair<Node, Node>> joins;
+  for (const LassoPlan* plan : plans) {
+    RungLasso routed;
+    if (!apply_corner_ops(j, *plan, routed)) return fail("a corner operation was refused");
+    quads.insert(quads.end(), routed.quads.begin(), routed.quads.end());
+    const auto js = routed.joins();
+    joins.insert(joins.end(), js.begin(), js.end());
+    out.ops.insert(out.ops.end(), plan->ops.begin(), plan->ops.end());
+  }
+  std::sort(quads.begin(), quads.end());
+  quads.erase(std::unique(quads.begin(), quads.end()), quads.end());
+  const CollapsePlan cp = plan_collapse(m, quads, joins, geometry);
+  if (!cp.ok()) return fail(cp.refusal);
+  CommitCheck topo;
+  topo.require_positive = false;
+  // Nodes of the lasso that no rung joins keep their place but lose quads; one that had three
+  // quads around it, two of them pulled, is left with two: a doublet, removed right after.
+  std::set<Node> grouped;
+  for (const MergeGroup& g : cp.groups) grouped.insert(g.nodes.begin(), g.nodes.end());
+  std::vector<Node> loose;
+  for (Quad q : quads)
+    for (int k = 0; k < 4; ++k)
+      if (!grouped.count(m.corner(q, k))) loose.push_back(m.corner(q, k));
+  {
+    CommitCheck allow = topo;
+    allow.allow_doublets = true;
+    Transaction tx(j);
+    apply_collapse_edits(j, cp);
+    if (!tx.commit(allow)) return fail("the stitch would not leave a valid mesh");
+  }
+  for (Node v : loose)
+    if (!m.is_deleted(v) && is_doublet(m, v) && !remove_doublet(j, v, topo)) return fail("the stitch leaves a doublet");
+  // Smooth the stitched nodes and the nodes next to them.
+  auto movable = [&](Node v) {
+    return !opt.movable || v.idx() >= opt.movable->size() || (*opt.movable)[v.idx()] != 0;
+  };
+  std::set<Node> free;
+  std::vector<Node> nb;
+  for (const MergeGroup& g : cp.groups) {
+    out.stitched.push_back(g.keep);
+    if (movable(g.keep)) free.insert(g.keep);
+    m.neighbours(g.keep, nb);
+    for (Node v : nb)
+      if (movable(v)) free.insert(v);
+  }
+  const std::vector<Node> free_list(free.begin(), free.end());
+  SmoothOptions so;
+  so.iterations = opt.smooth_iterations;
+  smooth_nodes(j, free_list, geometry, so);
+  // Valence repair: no stitched interior node keeps more than max_valence quads.
+  for (const MergeGroup& g : cp.groups) {
+    const Node v = g.keep;
+    if (m.is_deleted(v) || m.is_boundary(v) || m.classification(v).dim != GeomDim::surface || !movable(v)) continue;
+    for (int guard = 0; guard < 4 && m.valence(v) > opt.max_valence; ++guard) {
+      if (!split_node(j, v, geometry, opt.smooth_iterations)) return fail("a stitched node of too high valence could not be split");
+      ++out.valence_repairs;
+    }
+    if (m.valence(v) > opt.max_valence) return fail("a stitched node keeps too high a valence");
+  }
+  for (Node v : loose)
+    if (!m.is_deleted(v) && !m.is_boundary(v) && m.valence(v) < 3) return fail("the stitch leaves a doublet");
+  // Every quad the pull changed or moved must be valid now.
+  const double worst = worst_since(j, mark);
+  if (worst <= 0.0) return fail("the stitch leaves an inverted quad even after smoothing");
+  out.ok = true;
+  out.min_quality = worst;
+  out.removed = m.n_quads() < before ? before - m.n_quads() : 0;
+  return out;
+}
+
+PullOutcome try_pull(Journal& j, const LassoPlan& plan, const Geometry* geometry, const PullOptions& options) {
+  const std::size_t mark = j.mark();
+  PullOutcome out = pull_lasso(j, plan, geometry, options);
+  j.undo_to(mark);
+  return out;
+}
+
+}  // namespace quadlasso

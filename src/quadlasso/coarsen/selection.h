@@ -1,0 +1,79 @@
+#pragma once
+//! \file selection.h
+//! Section 4.3 of the paper: choosing which lassos to pull together, by branch and bound.
+//!
+//! A set of candidate lassos is *feasible* when it removes no more than goal + tolerance quads,
+//! every lasso's projected quality is at least min_quality, and no two of its lassos conflict
+//! (run parallel and adjacent, or share quads other than a crossing). Among feasible sets, the
+//! best one:
+//!   1. reaches the goal (removes at least goal - tolerance quads), if any feasible set does;
+//!   2. then has the highest projected minimum quality (the minimum over its lassos);
+//!   3. if no feasible set reaches the goal, removes the most quads (ties: higher minimum quality).
+//! Remaining ties are broken deterministically (the result depends only on the problem and the
+//! node budget).
+//!
+//! Details of the ranking, shared by both functions:
+//!   - The empty set's minimum quality counts as +infinity (it is reported as 0), so when
+//!     goal <= tolerance nothing is pulled: removing nothing is already within tolerance.
+//!   - A lasso that removes no quads can never improve a set, and select_lassos never chooses one.
+//!   - A pair (i, i) in `conflicts` marks a lasso that runs alongside itself: it is never chosen.
+//!   - A conflict naming an index outside `candidates` throws std::invalid_argument.
+
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+namespace quadlasso {
+
+struct LassoCandidate {
+  std::size_t removed = 0;  //!< quads the lasso's pull removes (net, after its corner operations)
+  double quality = 0;       //!< projected minimum scaled Jacobian after the pull
+};
+
+struct SelectionProblem {
+  std::vector<LassoCandidate> candidates;
+  std::vector<std::pair<int, int>> conflicts;  //!< index pairs that cannot be pulled together
+  std::size_t goal = 0;
+  std::size_t tolerance = 0;
+  double min_quality = 0.3;
+};
+
+struct SelectionOptions {
+  //! Search-tree nodes, over all sub-searches, before settling for the best set found so far.
+  //! Sparse conflict graphs like those of concentric and small lassos need a few thousand at
+  //! most; dense random ones of several hundred lassos can use the whole budget (seconds).
+  std::size_t max_nodes = 2'000'000;
+};
+
+struct Selection {
+  std::vector<int> chosen;   //!< sorted candidate indices
+  std::size_t removed = 0;   //!< sum of `removed` over the chosen lassos
+  double min_quality = 0;    //!< minimum `quality` over the chosen lassos (0 when none)
+  bool reaches_goal = false;
+  std::size_t nodes_explored = 0;  //!< search-tree nodes visited, over all sub-searches
+  //! True: no value of (reaches_goal, min_quality, and removed when the goal is not reached)
+  //! is better over all feasible sets. False when the node budget stopped a search early; the
+  //! set is still feasible, the best one found.
+  bool optimal = true;
+  //! Connected components of the conflict graph among the usable lassos (quality >= min_quality,
+  //! 0 < removed <= goal + tolerance, not conflicting with themselves).
+  std::size_t components = 0;
+};
+
+//! Branch and bound: independent parts of the conflict graph are searched separately, bounds
+//! prune branches that cannot beat the best set found so far, and the node budget keeps it fast.
+//!
+//! The best minimum quality is found by binary search over the candidates' qualities, each step
+//! asking whether the lassos at least that good hold an independent set whose total lies in
+//! [goal - tolerance, goal + tolerance]; each question is answered by maximum-weight independent
+//! sets of the conflict graph's components (branch and reduce), a subset sum over the components
+//! and, when those do not settle it, a branch and bound over all lassos for a total in the window.
+//! Among sets of equal value it prefers totals near the goal, without guaranteeing the nearest.
+Selection select_lassos(const SelectionProblem& problem, const SelectionOptions& options = {});
+
+//! Every subset, for checking select_lassos on small problems (at most 24 candidates, else
+//! std::invalid_argument). Ties go to the lexicographically smallest sorted index list;
+//! nodes_explored is the number of subsets, 2^n.
+Selection select_lassos_exhaustive(const SelectionProblem& problem);
+
+}  // namespace quadlasso

@@ -1,0 +1,497 @@
+#include "quadlasso/smooth/smooth.h"
+
+#include <algorithm>
+#include <array>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/LU>
+
+#include "quadlasso/core/quality.h"
+
+namespace quadlasso {
+
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+
+// The quality of the quads around one node. `better` is the acceptance rule: a move may never
+// lower the worst scaled Jacobian nor add to the number of inverted quads (so a fan without one
+// never gets one); among moves that do neither, a higher worst value wins, then fewer inverted
+// quads, then a higher mean. In a tangled fan it may trade one inverted quad for another as long
+// as the worst value does not drop: untangling a block of folded nodes needs such steps. The rule
+// is transitive, so a chain of improvements is an improvement.
+struct FanQuality {
+  double min = DBL_MAX;
+  std::size_t inverted = 0;
+  double mean = 0;
+};
+
+bool better(const FanQuality& a, const FanQuality& b) {
+  if (a.min < b.min || a.inverted > b.inverted) return false;
+  if (a.min > b.min || a.inverted < b.inverted) return true;
+  return a.mean > b.mean;
+}
+
+// A corner of a quad: a free node (its slot in the working arrays) or a node that stays put.
+struct Ref {
+  int slot = -1;
+  Node node;
+};
+
+struct LocalQuad {
+  std::array<Ref, 4> corner;
+  Vec3 normal = Vec3::UnitZ();
+};
+
+// Quad `quad` (local index) has the node at corner `k`.
+struct FanEntry {
+  int quad = 0;
+  int k = 0;
+};
+
+struct FreeNode {
+  Node v;
+  NodeClass cls;
+  bool on_curve = false;
+  bool closed = false;              // interior node: its quads go all the way round
+  std::vector<FanEntry> fan;        // counter-clockwise, as QuadMesh::quads_around gives them
+  std::vector<Ref> edge_neighbours;
+  std::vector<Ref> curve_neighbours;  // neighbours on the same curve or on one of its end points
+  std::vector<Ref> ring;            // closed fans only: a0, c0, a1, c1, ... (counter-clockwise)
+  std::vector<int> wake;            // other free nodes sharing a quad with this one
+  Vec3 origin = Vec3::Zero();       // surface nodes: the plane the node moves in
+  Vec3 n = Vec3::UnitZ(), t1 = Vec3::UnitX(), t2 = Vec3::UnitY();
+};
+
+// An orthonormal basis (t1, t2) of the plane with unit normal n, chosen deterministically.
+void plane_basis(const Vec3& n, Vec3& t1, Vec3& t2) {
+  const Vec3 a = std::abs(n.x()) <= std::abs(n.y()) && std::abs(n.x()) <= std::abs(n.z()) ? Vec3::UnitX()
+                 : std::abs(n.y()) <= std::abs(n.z())                                     ? Vec3::UnitY()
+                                                                                          : Vec3::UnitZ();
+  t1 = n.cross(a).normalized();
+  t2 = n.cross(t1);
+}
+
+// Whether the geometry knows `curve`: it returns the query point itself for an unknown curve, and
+// a probe off in an arbitrary direction is almost surely not on a known one.
+bool knows_curve(const Geometry& g, int curve, const Vec3& p, double h) {
+  const Vec3 probe = p + h * Vec3(0.5377, 0.8123, 0.2263);
+  const CurvePoint cp = g.project_to_curve(curve, probe);
+  return cp.p.allFinite() && cp.p != probe;
+}
+
+class Smoother {
+ public:
+  Smoother(const QuadMesh& m, const Geometry* g, const SmoothOptions& o) : m_(m), geo_(g), opt_(o) {}
+
+  void setup(const std::vector<Node>& listed, SmoothReport& report);
+  void run(SmoothReport& report);
+  void stats(bool after, double& min, std::size_t& inverted) const;
+  void write(Journal& j, SmoothReport& report) const;
+
+ private:
+  const Vec3& pos(const Ref& r) const { return r.slot >= 0 ? work_[static_cast<std::size_t>(r.slot)] : m_.position(r.node); }
+  FanQuality evaluate(const FreeNode& f, const Vec3& x) const;
+  bool constrain(const FreeNode& f, const Vec3& c, Vec3& x, double& u) const;
+  void raw_candidates(const FreeNode& f, const Vec3& p, std::vector<Vec3>& out) const;
+  double local_size(const FreeNode& f, const Vec3& p) const;
+  bool chebyshev_centre(const FreeNode& f, const Vec3& p, double h, Vec3& out) const;
+  bool visit(std::size_t i);
+
+  const QuadMesh& m_;
+  const Geometry* geo_;
+  const SmoothOptions& opt_;
+  std::vector<FreeNode> nodes_;
+  std::vector<LocalQuad> quads_;
+  std::vector<Vec3> work_;   // current positions of the free nodes
+  std::vector<double> u_;    // current curve parameters of the free nodes
+  std::vector<Vec3> targets_;  // scratch for visit(), kept to avoid an allocation per node
+};
+
+void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
+  std::unordered_map<std::uint32_t, int> slot_of;
+  std::vector<Quad> fan;
+  // Which listed nodes may move.
+  for (Node v : listed) {
+    if (!v.is_valid() || v.idx() >= m_.node_capacity()) {
+      ++report.skipped;
+      continue;
+    }
+    if (slot_of.count(v.idx()) != 0) continue;
+    slot_of.emplace(v.idx(), -1);  // seen; -1 until it gets a slot
+    if (m_.is_deleted(v) || m_.is_isolated(v)) {
+      ++report.skipped;
+      continue;
+    }
+    const NodeClass& c = m_.classification(v);
+    m_.quads_around(v, fan);
+    bool movable = false;
+    FreeNode f;
+    f.v = v;
+    f.cls = c;
+    f.closed = !m_.is_boundary(v);
+    if (c.dim == GeomDim::curve) {
+      f.on_curve = true;
+      if (geo_ != nullptr) {
+        double h = 0;
+        for (Quad q : fan) h = std::max(h, std::sqrt(std::abs(m_.area(q))));
+        movable = h > 0 && knows_curve(*geo_, c.entity, m_.position(v), h);
+      }
+    } else if (c.dim == GeomDim::surface && f.closed && !fan.empty()) {
+      // Planar surfaces only, and one surface around the node: it moves in that plane.
+      const int s = m_.surface(fan.front());
+      movable = m_.surface_info(s).planar;
+      for (Quad q : fan) movable = movable && m_.surface(q) == s;
+      f.origin = m_.position(v);
+      f.n = m_.normal(fan.front());
+      plane_basis(f.n, f.t1, f.t2);
+    }
+    if (!movable) {
+      ++report.skipped;
+      continue;
+    }
+    slot_of[v.idx()] = static_cast<int>(nodes_.size());
+    nodes_.push_back(std::move(f));
+    work_.push_back(m_.position(v));
+    u_.push_back(c.u);
+  }
+  report.nodes = nodes_.size();
+
+  auto ref = [&](Node n) {
+    auto it = slot_of.find(n.idx());
+    return Ref{it == slot_of.end() ? -1 : it->second, n};
+  };
+  std::unordered_map<std::uint32_t, int> quad_of;
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    FreeNode& f = nodes_[i];
+    m_.quads_around(f.v, fan);
+    for (Quad q : fan) {
+      auto [it, fresh] = quad_of.emplace(q.idx(), static_cast<int>(quads_.size()));
+      if (fresh) {
+        LocalQuad lq;
+        for (int k = 0; k < 4; ++k) lq.corner[static_cast<std::size_t>(k)] = ref(m_.corner(q, k));
+        lq.normal = m_.normal(q);
+        quads_.push_back(lq);
+      }
+      const LocalQuad& lq = quads_[static_cast<std::size_t>(it->second)];
+      int k = 0;
+      while (lq.corner[static_cast<std::size_t>(k)].node != f.v) ++k;
+      f.fan.push_back({it->second, k});
+      const Ref a = lq.corner[static_cast<std::size_t>((k + 1) % 4)];
+      const Ref c = lq.corner[static_cast<std::size_t>((k + 2) % 4)];
+      f.edge_neighbours.push_back(a);
+      if (f.closed) {
+        f.ring.push_back(a);
+        f.ring.push_back(c);
+      }
+      for (const Ref& r : lq.corner)
+        if (r.slot >= 0 && r.slot != static_cast<int>(i)) f.wake.push_back(r.slot);
+    }
+    if (!f.closed && !f.fan.empty()) {
+      const FanEntry& last = f.fan.back();
+      f.edge_neighbours.push_back(quads_[static_cast<std::size_t>(last.quad)].corner[static_cast<std::size_t>((last.k + 3) % 4)]);
+    }
+    std::sort(f.wake.begin(), f.wake.end());
+    f.wake.erase(std::unique(f.wake.begin(), f.wake.end()), f.wake.end());
+    if (f.on_curve) {
+      for (const Ref& r : f.edge_neighbours) {
+        const NodeClass& c = m_.classification(r.node);
+        const bool same_curve = c.dim == GeomDim::curve && c.entity == f.cls.entity;
+        const bool end_point = c.dim == GeomDim::point && m_.curve_has_point(f.cls.entity, c.entity);
+        if (same_curve || end_point) f.curve_neighbours.push_back(r);
+      }
+    }
+  }
+}
+
+FanQuality Smoother::evaluate(const FreeNode& f, const Vec3& x) const {
+  FanQuality fq;
+  double sum = 0;
+  for (const FanEntry& e : f.fan) {
+    const LocalQuad& lq = quads_[static_cast<std::size_t>(e.quad)];
+    std::array<Vec3, 4> p;
+    for (int c = 0; c < 4; ++c) p[static_cast<std::size_t>(c)] = c == e.k ? x : pos(lq.corner[static_cast<std::size_t>(c)]);
+    const double sj = scaled_jacobian(p, lq.normal);
+    fq.min = std::min(fq.min, sj);
+    fq.inverted += sj <= 0.0;
+    sum += sj;
+  }
+  fq.mean = f.fan.empty() ? 0.0 : sum / static_cast<double>(f.fan.size());
+  return fq;
+}
+
+// Puts a target position where the node may be: on its curve, or in its plane. The plane
+// projection is taken from the node's original position, so that rounding does not accumulate
+// over sweeps and the node never leaves the plane, however tilted.
+bool Smoother::constrain(const FreeNode& f, const Vec3& c, Vec3& x, double& u) const {
+  if (!c.allFinite()) return false;
+  if (f.on_curve) {
+    const CurvePoint cp = geo_->project_to_curve(f.cls.entity, c);
+    if (!cp.p.allFinite()) return false;
+    x = cp.p;
+    u = cp.u;
+    return true;
+  }
+  const Vec3 d = c - f.origin;
+  x = f.origin + (d - f.n * f.n.dot(d));
+  u = f.cls.u;
+  return true;
+}
+
+// Target positions before the constraint: the Laplacian, the area-weighted centroid mean, the
+// isoparametric mean, the angle-based target (interior nodes) and the curve midpoint (curve nodes).
+void Smoother::raw_candidates(const FreeNode& f, const Vec3& p, std::vector<Vec3>& out) const {
+  out.clear();
+  if (!f.edge_neighbours.empty()) {
+    Vec3 s = Vec3::Zero();
+    for (const Ref& r : f.edge_neighbours) s += pos(r);
+    out.push_back(s / static_cast<double>(f.edge_neighbours.size()));
+  }
+  Vec3 cw = Vec3::Zero(), iso = Vec3::Zero();
+  double wsum = 0;
+  for (const FanEntry& e : f.fan) {
+    const LocalQuad& lq = quads_[static_cast<std::size_t>(e.quad)];
+    std::array<Vec3, 4> q;
+    for (int c = 0; c < 4; ++c) q[static_cast<std::size_t>(c)] = c == e.k ? p : pos(lq.corner[static_cast<std::size_t>(c)]);
+    const double w = std::abs(0.5 * (q[2] - q[0]).cross(q[3] - q[1]).dot(lq.normal));
+    cw += w * 0.25 * (q[0] + q[1] + q[2] + q[3]);
+    wsum += w;
+    // The node that makes this quad a parallelogram with its three other corners.
+    const std::size_t k = static_cast<std::size_t>(e.k);
+    iso += q[(k + 1) % 4] + q[(k + 3) % 4] - q[(k + 2) % 4];
+  }
+  if (wsum > 0) out.push_back(cw / wsum);
+  if (!f.fan.empty()) out.push_back(iso / static_cast<double>(f.fan.size()));
+  if (f.closed && !f.on_curve && f.ring.size() >= 4) {
+    // Zhou and Shimada: rotate the node about each ring node onto the bisector of the ring's
+    // angle there, keeping its distance; average the rotated positions.
+    const std::size_t nr = f.ring.size();
+    Vec3 s = Vec3::Zero();
+    for (std::size_t jr = 0; jr < nr; ++jr) {
+      const Vec3& nj = pos(f.ring[jr]);
+      const Vec3 prev = pos(f.ring[(jr + nr - 1) % nr]) - nj, next = pos(f.ring[(jr + 1) % nr]) - nj;
+      const double th_prev = std::atan2(prev.dot(f.t2), prev.dot(f.t1));
+      const double th_next = std::atan2(next.dot(f.t2), next.dot(f.t1));
+      double alpha = th_prev - th_next;  // the ring's inner angle, counter-clockwise from next to prev
+      if (alpha < 0) alpha += kTwoPi;
+      const double beta = th_next + 0.5 * alpha;
+      const double r = (p - nj).norm();
+      s += nj + r * (std::cos(beta) * f.t1 + std::sin(beta) * f.t2);
+    }
+    out.push_back(s / static_cast<double>(nr));
+  }
+  if (f.on_curve && f.curve_neighbours.size() == 2) out.push_back(0.5 * (pos(f.curve_neighbours[0]) + pos(f.curve_neighbours[1])));
+  // Half steps: where the full step would overshoot into a worse fan.
+  const std::size_t full = out.size();
+  for (std::size_t c = 0; c < full; ++c) out.push_back(p + 0.5 * (out[c] - p));
+}
+
+double Smoother::local_size(const FreeNode& f, const Vec3& p) const {
+  double s = 0;
+  for (const Ref& r : f.edge_neighbours) s += (pos(r) - p).norm();
+  return f.edge_neighbours.empty() ? 0.0 : s / static_cast<double>(f.edge_neighbours.size());
+}
+
+// For a node inside a surface, every corner of its fan that depends on it has a signed area that
+// is affine in the node's position (the corner at the node, and the corners at its two edge
+// neighbours in each quad; the opposite corner does not depend on it). The quads around the node
+// are all valid exactly where every such area is positive: an intersection of half-planes, convex.
+// Its Chebyshev centre (the point deepest inside, by distance to the half-planes' lines) is found
+// by a three-variable linear program, solved by enumerating vertices (at most a few thousand tiny
+// 3x3 systems, and only for tangled nodes). If the region is empty, the point that violates the
+// constraints least comes out instead (negative depth), which is still a useful start.
+bool Smoother::chebyshev_centre(const FreeNode& f, const Vec3& p, double h, Vec3& out) const {
+  struct HalfPlane {
+    double gx, gy, c;  // gx*x + gy*y + c >= depth, (gx, gy) unit, in plane coordinates about p
+  };
+  std::vector<HalfPlane> hp;
+  hp.reserve(3 * f.fan.size() + 4);
+  const Vec3& n = f.n;
+  auto add = [&](const Vec3& g, double c) {
+    const double gx = g.dot(f.t1), gy = g.dot(f.t2), len = std::hypot(gx, gy);
+    if (!(len > 1e-300)) return;  // an area that does not depend on the node
+    hp.push_back({gx / len, gy / len, c / len});
+  };
+  double reach = h;
+  for (const FanEntry& e : f.fan) {
+    const LocalQuad& lq = quads_[static_cast<std::size_t>(e.quad)];
+    const std::size_t k = static_cast<std::size_t>(e.k);
+    const Vec3 a = pos(lq.corner[(k + 1) % 4]) - p, c = pos(lq.corner[(k + 2) % 4]) - p,
+               b = pos(lq.corner[(k + 3) % 4]) - p;
+    // With the node at p + d: corner at the node n.((a-d) x (b-d)), at a n.((c-a) x (d-a)),
+    // at b n.((d-b) x (c-b)); by n.(u x d) = d.(n x u) each is g.d + constant.
+    add(n.cross(b - a), n.dot(a.cross(b)));
+    add(n.cross(c - a), n.dot(a.cross(c)));
+    add(n.cross(b - c), -n.dot(b.cross(c)));
+    reach = std::max({reach, a.norm(), b.norm(), c.norm()});
+  }
+  // A box far outside the fan keeps the program bounded when the region is not.
+  const double box = 4 * reach;
+  hp.push_back({1, 0, box});
+  hp.push_back({-1, 0, box});
+  hp.push_back({0, 1, box});
+  hp.push_back({0, -1, box});
+  const std::size_t m = hp.size();
+  const double slack = 1e-12 * reach;
+  double best = -DBL_MAX, bx = 0, by = 0;
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j)
+      for (std::size_t k = j + 1; k < m; ++k) {
+        // The vertex where three constraints hold with equality: (gx, gy, -1) . (x, y, depth) = -c.
+        const HalfPlane &p1 = hp[i], &p2 = hp[j], &p3 = hp[k];
+        Eigen::Matrix3d a;
+        a << p1.gx, p1.gy, -1, p2.gx, p2.gy, -1, p3.gx, p3.gy, -1;
+        if (std::abs(a.determinant()) < 1e-12) continue;  // parallel lines: no single vertex
+        const Eigen::Vector3d v = a.inverse() * Eigen::Vector3d(-p1.c, -p2.c, -p3.c);
+        const double x = v.x(), y = v.y(), depth = v.z();
+        if (!(depth > best)) continue;
+        bool feasible = true;
+        for (const HalfPlane& q : hp)
+          if (q.gx * x + q.gy * y + q.c - depth < -slack) {
+            feasible = false;
+            break;
+          }
+        if (!feasible) continue;
+        best = depth;
+        bx = x;
+        by = y;
+      }
+  if (best == -DBL_MAX) return false;
+  out = p + bx * f.t1 + by * f.t2;
+  return true;
+}
+
+bool Smoother::visit(std::size_t i) {
+  const FreeNode& f = nodes_[i];
+  const Vec3 p = work_[i];
+  const double h = local_size(f, p);
+  if (!(h > 0) || !std::isfinite(h)) return false;
+  const FanQuality q0 = evaluate(f, p);
+  Vec3 bx = p;
+  double bu = u_[i];
+  FanQuality bq = q0;
+  std::vector<Vec3>& raw = targets_;
+  raw_candidates(f, p, raw);
+  for (const Vec3& c : raw) {
+    Vec3 x;
+    double u;
+    if (!constrain(f, c, x, u)) continue;
+    const FanQuality q = evaluate(f, x);
+    if (better(q, bq)) {
+      bx = x;
+      bu = u;
+      bq = q;
+    }
+  }
+  if (opt_.untangle && bq.inverted > 0) {
+    // Still tangled: targets made for untangling. Inside a surface, the Chebyshev centre of the
+    // valid region, and part way to it (when the region is empty, or neighbours are tangled too,
+    // the full step can be refused where a shorter one is not). On a curve, positions spread
+    // between the two curve neighbours.
+    raw.clear();
+    Vec3 c;
+    if (!f.on_curve && chebyshev_centre(f, p, h, c)) {
+      raw.push_back(c);
+      raw.push_back(p + 0.5 * (c - p));
+      raw.push_back(p + 0.25 * (c - p));
+    } else if (f.on_curve && f.curve_neighbours.size() == 2) {
+      const Vec3 a = pos(f.curve_neighbours[0]), b = pos(f.curve_neighbours[1]);
+      for (int t = 1; t < 8; ++t) raw.push_back(a + (t / 8.0) * (b - a));
+    }
+    for (const Vec3& t : raw) {
+      Vec3 x;
+      double u;
+      if (!constrain(f, t, x, u)) continue;
+      const FanQuality q = evaluate(f, x);
+      if (better(q, bq)) {
+        bx = x;
+        bu = u;
+        bq = q;
+      }
+    }
+  }
+  if (!better(bq, q0) || !((bx - p).norm() > opt_.tolerance * h)) return false;
+  work_[i] = bx;
+  u_[i] = bu;
+  return true;
+}
+
+void Smoother::run(SmoothReport& report) {
+  std::vector<std::uint8_t> active(nodes_.size(), 1);
+  for (int sweep = 0; sweep < opt_.iterations; ++sweep) {
+    ++report.sweeps;
+    bool moved = false;
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      if (!active[i]) continue;
+      active[i] = 0;  // rests until it or a free node sharing one of its quads moves
+      if (!visit(i)) continue;
+      moved = true;
+      ++report.moves;
+      active[i] = 1;
+      for (int w : nodes_[i].wake) active[static_cast<std::size_t>(w)] = 1;
+    }
+    if (!moved) break;
+  }
+}
+
+void Smoother::stats(bool after, double& min, std::size_t& inverted) const {
+  min = quads_.empty() ? 0.0 : DBL_MAX;
+  inverted = 0;
+  for (const LocalQuad& lq : quads_) {
+    std::array<Vec3, 4> p;
+    for (std::size_t c = 0; c < 4; ++c) p[c] = after ? pos(lq.corner[c]) : m_.position(lq.corner[c].node);
+    const double sj = scaled_jacobian(p, lq.normal);
+    min = std::min(min, sj);
+    inverted += sj <= 0.0;
+  }
+}
+
+void Smoother::write(Journal& j, SmoothReport& report) const {
+  bool any = false;
+  for (std::size_t i = 0; i < nodes_.size(); ++i) any = any || work_[i] != m_.position(nodes_[i].v);
+  if (!any) return;
+  Transaction tx(j);
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const FreeNode& f = nodes_[i];
+    if (work_[i] == m_.position(f.v)) continue;
+    j.move_node(f.v, work_[i]);
+    if (f.on_curve) {
+      // The parameter follows the node: the model's own one, or none (NaN) along a polyline.
+      NodeClass c = f.cls;
+      c.u = u_[i];
+      if (c != m_.classification(f.v)) j.set_class(f.v, c);
+    }
+  }
+  // Moves change no connectivity; positivity is the caller's decision (see the header), and
+  // doublets that were there before are not this edit's business.
+  CommitCheck check;
+  check.require_positive = false;
+  check.allow_doublets = true;
+  if (!tx.commit(check)) {
+    report.committed = false;
+    report.moves = 0;
+    report.min_after = report.min_before;
+    report.inverted_after = report.inverted_before;
+  }
+}
+
+}  // namespace
+
+SmoothReport smooth_nodes(Journal& j, const std::vector<Node>& free_nodes, const Geometry* geometry,
+                          const SmoothOptions& options) {
+  SmoothReport report;
+  Smoother s(j.mesh(), geometry, options);
+  s.setup(free_nodes, report);
+  s.stats(false, report.min_before, report.inverted_before);
+  s.run(report);
+  s.stats(true, report.min_after, report.inverted_after);
+  s.write(j, report);
+  return report;
+}
+
+}  // namespace quadlasso
