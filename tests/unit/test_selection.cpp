@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
@@ -284,6 +285,20 @@ TEST(Selection, DuplicateConflictsAndComponents) {
   EXPECT_TRUE(s.reaches_goal);
   EXPECT_TRUE(feasible(p, s));
   EXPECT_EQ(select_lassos_exhaustive(p).components, 3U);
+}
+
+TEST(Selection, HugeGoalsAndTolerancesSaturate) {
+  const std::size_t big = std::numeric_limits<std::size_t>::max();
+  // goal + tolerance would wrap: the capacity saturates, goal - tolerance stops at zero.
+  Selection s = select_lassos(problem({{5, 0.9}, {7, 0.8}}, {}, big - 3, big));
+  EXPECT_TRUE(s.reaches_goal);
+  EXPECT_TRUE(s.chosen.empty());
+  // Out of reach by far: everything is taken.
+  const SelectionProblem p = problem({{5, 0.9}, {7, 0.8}}, {}, big - 1, 5);
+  s = select_lassos(p);
+  EXPECT_FALSE(s.reaches_goal);
+  EXPECT_EQ(s.removed, 12U);
+  EXPECT_TRUE(same_value(s, select_lassos_exhaustive(p)));
 }
 
 TEST(Selection, RejectsConflictsOutOfRange) {

@@ -57,7 +57,7 @@ struct CandidateOptions {
   bool concentric = true;
   bool small_rings = true;
   std::size_t max_small_rings = 100000;  //!< at most this many small rings
-  std::size_t all_rings_up_to = 2000;    //!< regions up to this size get a ring around every quad
+  std::size_t all_rings_up_to = 400;     //!< regions up to this size get a ring around every quad and node
 };
 std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::uint8_t>& region,
                                     const CandidateOptions& options = {});

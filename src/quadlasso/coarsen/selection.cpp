@@ -755,6 +755,7 @@ class Solver {
         if (mwis_.aborted) {
           c.solved = true;  // nothing more to learn within the budget
         } else if (m.better || ask == c.best_w + 1) {
+          // Either optimal, or nothing reaches `ask` and a set of weight ask - 1 is known.
           c.bound = c.best_w;
           c.solved = true;
         } else {

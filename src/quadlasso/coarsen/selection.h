@@ -40,8 +40,9 @@ struct SelectionProblem {
 
 struct SelectionOptions {
   //! Search-tree nodes, over all sub-searches, before settling for the best set found so far.
-  //! Sparse conflict graphs like those of concentric and small lassos need a few thousand at
-  //! most; dense random ones of several hundred lassos can use the whole budget (seconds).
+  //! Conflict graphs like those of concentric and small lassos take hundreds of nodes; random
+  //! ones of 400 lassos with 4 conflicts each on average take about 10^4 (a few 10^5 at worst);
+  //! denser ones can use the whole budget, which takes tens of seconds.
   std::size_t max_nodes = 2'000'000;
 };
 
