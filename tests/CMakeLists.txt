@@ -26,6 +26,8 @@ add_executable(quadlasso_integration_tests
   integration/support.cpp
   integration/test_models.cpp
   integration/test_cli_errors.cpp
+  integration/invariants.cpp
+  integration/test_coarsen.cpp
 )
 target_include_directories(quadlasso_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_integration_tests PRIVATE quadlasso quadlasso_gmsh Gmsh::gmsh GTest::gtest_main)

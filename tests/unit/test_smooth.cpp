@@ -99,6 +99,7 @@ Stats stats_all(const QuadMesh& m) {
 class BottomLine : public Geometry {
  public:
   explicit BottomLine(double length) : length_(length) {}
+  bool straight(int curve) const override { return curve == 1; }
   CurvePoint project_to_curve(int curve, const Vec3& p) const override {
     CurvePoint cp;
     cp.p = p;
@@ -350,7 +351,7 @@ TEST(SmoothConstraints, CurveParameterFollowsExactGeometry) {
   }
 }
 
-TEST(SmoothConstraints, AnnulusBoundaryNodesStayOnTheirPolyline) {
+TEST(SmoothConstraints, AnnulusBoundaryNodesStayPutOnTheirCurvedCurves) {
   QuadMesh m = test::make_annulus(16, 3);
   const PolylineGeometry geo(m);
   // Jitter the middle rings; the boundary rings are curves 1 (inner) and 2 (outer).
@@ -365,7 +366,13 @@ TEST(SmoothConstraints, AnnulusBoundaryNodesStayOnTheirPolyline) {
   const test::Snapshot start = snapshot(m);
   Journal j(m);
   const SmoothReport r = smooth_nodes(j, free, &geo);
-  EXPECT_EQ(r.nodes, free.size());  // closed curves: no model points
+  // The boundary circles are not straight: their nodes are skipped, so the boundary (and the
+  // area) stays exactly as it was.
+  std::size_t on_curves = 0;
+  for (Node v : free) on_curves += m.classification(v).dim == GeomDim::curve;
+  EXPECT_GT(on_curves, 0u);
+  EXPECT_EQ(r.nodes + r.skipped, free.size());
+  EXPECT_EQ(r.skipped, on_curves);
   EXPECT_GT(r.moves, 0u);
   EXPECT_GE(stats_around(m, free).min, before.min);
   std::size_t boundary_moved = 0;
@@ -380,7 +387,7 @@ TEST(SmoothConstraints, AnnulusBoundaryNodesStayOnTheirPolyline) {
     EXPECT_EQ(p.z(), 0.0);
     boundary_moved += !same_bits(p, start.pos[v.idx()]);
   }
-  EXPECT_GT(boundary_moved, 0u);  // the curve nodes did take part
+  EXPECT_EQ(boundary_moved, 0u);
 }
 
 // ------------------------------------------------------------------------------ untangling

@@ -32,6 +32,15 @@ namespace quadlasso {
 
 enum class CoarsenMethod { lasso, adaptive_chord };
 
+//! The search budget a pass gives branch and bound: enough to prove the optimum on the problems
+//! a pass usually makes (hundreds of candidates with sparse conflicts), bounded so that a dense
+//! problem settles for the best set found within a fraction of a second.
+inline SelectionOptions small_selection_budget() {
+  SelectionOptions s;
+  s.max_nodes = 20'000;
+  return s;
+}
+
 struct CoarsenOptions {
   CoarsenMethod method = CoarsenMethod::lasso;
   //! The goal: quads to remove. Unset: `ratio` times the region's quads.
@@ -45,7 +54,7 @@ struct CoarsenOptions {
   int max_passes = 0;          //!< 0: until the goal is met or nothing feasible is left
   QualityOpSet quality_ops;
   CandidateOptions candidates;
-  SelectionOptions selection;
+  SelectionOptions selection = small_selection_budget();
   int smooth_iterations = 6;
   //! Curve geometry for sliding boundary nodes; null: the input mesh's polylines are used.
   const Geometry* geometry = nullptr;
@@ -68,6 +77,14 @@ struct PassReport {
   std::size_t journal_mark = 0;  //!< journal position at the start of the pass
 };
 
+//! One connected part of the too-fine region of a size field, as it was before coarsening.
+struct PartReport {
+  std::size_t quads_before = 0, quads_after = 0;
+  std::size_t goal = 0;               //!< quads it would lose at the wanted size
+  double median_ratio_before = 0;     //!< median over its quads of own size / wanted size
+  double median_ratio_after = 0;      //!< the same over the quads now covering it
+};
+
 struct CoarsenReport {
   std::size_t quads_before = 0, quads_after = 0;
   std::size_t region_before = 0, region_after = 0;
@@ -76,6 +93,8 @@ struct CoarsenReport {
   std::string stop_reason;
   std::vector<PassReport> passes;
   std::vector<std::string> warnings;
+  std::vector<PartReport> parts;       //!< size-field coarsening: per part of the too-fine region
+  double seconds_size_field = 0;       //!< time spent evaluating the size field
   double seconds = 0;
 };
 
@@ -86,5 +105,24 @@ CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& options);
 
 //! Convenience: coarsens with a journal of its own (the edits cannot be undone afterwards).
 CoarsenReport coarsen(QuadMesh& m, const Region& region, const CoarsenOptions& options);
+
+//! The wanted element size at points: `sizes` gets one value per point. The coarsening core never
+//! evaluates a field itself: gmsh/size_field.h builds one from a Gmsh expression, field or view.
+using SizeFunction = std::function<void(const std::vector<Vec3>& points, std::vector<double>& sizes)>;
+
+struct SizeFieldOptions {
+  SizeFunction size;
+  double trigger = 1.5;  //!< a quad is too fine where the wanted size is at least this times its own
+};
+
+//! Coarsens where a size field says the mesh is finer than wanted. A quad's own size is the square
+//! root of its area; it is *too fine* where the wanted size at its centroid is at least `trigger`
+//! times that. The region is the set of too-fine quads, split into connected parts; each part's
+//! goal is the number of quads it would lose at the wanted size, the sum over its quads of
+//! 1 - (own / wanted)^2. Passes go on until every part is within tolerance of its goal, or nothing
+//! feasible is left, the field being evaluated again after each pass. Quads that are not too fine
+//! are never coarsened (they change only as the smoothing halo of a pull next to them).
+//! `options.goal` and `options.ratio` are not used; `options.tolerance_ratio` is.
+CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const CoarsenOptions& options);
 
 }  // namespace quadlasso

@@ -181,6 +181,11 @@ bool reroute(const QuadMesh& m, const RungLasso& l, std::size_t s, std::size_t e
   return false;
 }
 
+// Re-routes the lasso through what the edits since `mark` changed; for a closed lasso whose changed
+// stretch runs over its start, the lasso is turned by half first. On success `l` is the re-routed
+// lasso and [s, e] the stretch it now takes.
+bool reroute_after(const Journal& j, std::size_t mark, const QuadMesh& m, RungLasso& l, std::size_t& s, std::size_t& e);
+
 CommitCheck topological() {
   CommitCheck c;
   c.require_positive = false;
@@ -231,6 +236,22 @@ bool changed_span(const Journal& j, std::size_t mark, const RungLasso& l, std::s
     any = true;
   }
   return any;
+}
+
+bool reroute_after(const Journal& j, std::size_t mark, const QuadMesh& m, RungLasso& l, std::size_t& s, std::size_t& e) {
+  const std::size_t n = l.quads.size();
+  RungLasso base = l;
+  if (!changed_span(j, mark, base, s, e)) return false;
+  if (base.closed && (s == 0 || e + 1 >= n || e - s + 1 > n / 2)) {
+    base = rotated(base, n / 2);
+    if (!changed_span(j, mark, base, s, e)) return false;
+  }
+  RungLasso out;
+  if (!reroute(m, base, s, e, out)) return false;
+  const long new_e = static_cast<long>(e) + static_cast<long>(out.quads.size()) - static_cast<long>(n);
+  e = static_cast<std::size_t>(std::max(static_cast<long>(s), new_e));
+  l = std::move(out);
+  return true;
 }
 
 struct Window {
@@ -358,54 +379,58 @@ LassoPlan plan_lasso(Journal& j, const Lasso& lasso, const Geometry* geometry, c
 
   // Sweep along the loop: at each corner whose local projection falls short, try every option
   // (for real, then undone) and keep the best; it stays applied while the sweep goes on, so the
-  // corners after it are judged on the mesh as it will be. Everything is undone at the end.
+  // corners after it are judged on the mesh as it will be. A second sweep, with the loop turned
+  // by half, reaches the corners next to where the first one started. Everything is undone at
+  // the end.
   const std::size_t plan_mark = j.mark();
   const std::size_t before_quads = m.n_quads();
   std::vector<CornerOp> kept;
-  std::size_t k = 2;
-  while (k + 2 < l.quads.size()) {
-    if (!corner_at(l, k)) {
-      ++k;
-      continue;
-    }
-    const bool jagged_next = k + 3 < l.quads.size() && corner_at(l, k + 1);
-    const Window w0 = window(l, k, jagged_next ? k + 1 : k);
-    const Projection base = project_pull(m, w0.remove, w0.joins, geometry, opt.projection, w0.focus);
-    if (!base.legal || (!opt.ops.everywhere && base.min_quality >= opt.min_quality && base.max_valence < 6)) {
-      ++k;
-      continue;
-    }
-    Trial best;
-    RungLasso best_routed;
-    for (const CornerOp& op : options_at(m, l, k, jagged_next, opt.ops)) {
-      const std::size_t mark = j.mark();
-      if (!apply_op(j, op)) continue;
-      std::size_t s = 0, e = 0;
-      RungLasso routed;
-      if (changed_span(j, mark, l, s, e) && s >= 1 && reroute(m, l, s, e, routed)) {
-        const long new_e = static_cast<long>(e) + static_cast<long>(routed.quads.size()) - static_cast<long>(l.quads.size());
-        const Window w = window(routed, s, static_cast<std::size_t>(std::max(static_cast<long>(s), new_e)));
-        const Projection p = project_pull(m, w.remove, w.joins, geometry, opt.projection, w.focus);
-        if (p.legal && score(p) > best.score) {
-          best.op = op;
-          best.score = score(p);
-          best.projection = p;
-          best.s = s;
-          best.e = static_cast<std::size_t>(std::max(static_cast<long>(s), new_e));
-          best_routed = std::move(routed);
+  std::set<std::uint32_t> tried;  // corner quads already judged
+  for (int sweep = 0; sweep < 2; ++sweep) {
+    bool restart = true;
+    while (restart) {
+      restart = false;
+      for (std::size_t k = 2; k + 2 < l.quads.size(); ++k) {
+        if (!corner_at(l, k) || !tried.insert(l.quads[k].idx()).second) continue;
+        const bool jagged_next = k + 3 < l.quads.size() && corner_at(l, k + 1);
+        const Window w0 = window(l, k, jagged_next ? k + 1 : k);
+        const Projection base = project_pull(m, w0.remove, w0.joins, geometry, opt.projection, w0.focus);
+        if (!base.legal ||
+            (!opt.ops.everywhere && !opt.ops.straighten && base.min_quality >= opt.min_quality && base.max_valence < 6))
+          continue;
+        Trial best;
+        RungLasso best_routed;
+        for (const CornerOp& op : options_at(m, l, k, jagged_next, opt.ops)) {
+          const std::size_t mark = j.mark();
+          if (!apply_op(j, op)) continue;
+          std::size_t s = 0, e = 0;
+          RungLasso routed = l;
+          if (reroute_after(j, mark, m, routed, s, e)) {
+            const Window w = window(routed, s, std::max(s, e));
+            const Projection p = project_pull(m, w.remove, w.joins, geometry, opt.projection, w.focus);
+            const bool straighter = count_corners(routed) < count_corners(l);
+            if (p.legal && (!opt.ops.straighten || straighter) && score(p) > best.score) {
+              best.op = op;
+              best.score = score(p);
+              best.projection = p;
+              best_routed = std::move(routed);
+            }
+          }
+          j.undo_to(mark);
+        }
+        const bool better = opt.ops.straighten ? best.score > -1e299 : best.score > score(base) + 1e-9;
+        if (better && apply_op(j, best.op)) {
+          best.op.quality_before = base.min_quality;
+          best.op.quality_after = best.projection.min_quality;
+          kept.push_back(best.op);
+          l = best_routed;
+          restart = true;  // the loop changed: scan it again (judged corners are not tried twice)
+          break;
         }
       }
-      j.undo_to(mark);
     }
-    if (best.score > score(base) + 1e-9 && apply_op(j, best.op)) {
-      best.op.quality_before = base.min_quality;
-      best.op.quality_after = best.projection.min_quality;
-      kept.push_back(best.op);
-      l = best_routed;
-      k = best.e + 1;  // the next corner is judged with this one done
-    } else {
-      ++k;
-    }
+    if (!l.closed) break;
+    l = rotated(l, l.quads.size() / 2);
   }
   if (kept.empty()) {
     j.undo_to(plan_mark);
@@ -415,7 +440,7 @@ LassoPlan plan_lasso(Journal& j, const Lasso& lasso, const Geometry* geometry, c
   const std::size_t added = m.n_quads() > before_quads ? m.n_quads() - before_quads : 0;
   const std::size_t corners_left = count_corners(l);
   j.undo_to(plan_mark);
-  if (!full.legal || score(full) <= score(plan.projection)) return plan;
+  if (!full.legal || (!opt.ops.straighten && score(full) <= score(plan.projection))) return plan;
   // The operations are re-applied in this order at pull time; they refer to nodes and quads, but
   // re-routing needs the rotated order the sweep used.
   plan.lasso = start;
@@ -432,9 +457,7 @@ bool apply_corner_ops(Journal& j, const LassoPlan& plan, RungLasso& routed) {
     const std::size_t mark = j.mark();
     if (!apply_op(j, op)) return false;
     std::size_t s = 0, e = 0;
-    RungLasso next;
-    if (!changed_span(j, mark, routed, s, e) || !reroute(j.mesh(), routed, s, e, next)) return false;
-    routed = next;
+    if (!reroute_after(j, mark, j.mesh(), routed, s, e)) return false;
   }
   return true;
 }

@@ -31,6 +31,10 @@ struct QualityOpSet {
   //! false: operations are used only where the plain stitch projects below the minimum quality;
   //! true: wherever they project better.
   bool everywhere = false;
+  //! The adaptive chord method (section 3): at every corner, the operation that straightens the
+  //! lasso there (best projection among those that do) is used even if the plain stitch projects
+  //! better, so that the lasso becomes one chord.
+  bool straighten = false;
   bool any() const { return edge_swap || face_open || template_insertion; }
 };
 

@@ -46,7 +46,8 @@ double worst_since(const Journal& j, std::size_t mark) {
 
 // Splits an interior node of too high valence in two by a face open along two opposite edges,
 // choosing the pair that leaves the best quads after a local smoothing.
-bool split_node(Journal& j, Node v, const Geometry* geometry, int iterations) {
+template <class Movable>
+bool split_node(Journal& j, Node v, const Geometry* geometry, int iterations, const Movable& movable) {
   QuadMesh& m = j.mesh();
   std::vector<HalfEdge> out;
   m.outgoing(v, out);
@@ -62,7 +63,7 @@ bool split_node(Journal& j, Node v, const Geometry* geometry, int iterations) {
     for (Node x : {v, m.corner(fresh, 2)}) {
       m.neighbours(x, nb);
       for (Node y : nb)
-        if (m.classification(y).dim == GeomDim::surface && !m.is_boundary(y)) local.push_back(y);
+        if (m.classification(y).dim == GeomDim::surface && !m.is_boundary(y) && movable(y)) local.push_back(y);
     }
     std::sort(local.begin(), local.end());
     local.erase(std::unique(local.begin(), local.end()), local.end());
@@ -158,15 +159,30 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   SmoothOptions so;
   so.iterations = opt.smooth_iterations;
   smooth_nodes(j, free_list, geometry, so);
-  // Valence repair: no stitched interior node keeps more than max_valence quads.
-  for (const MergeGroup& g : cp.groups) {
-    const Node v = g.keep;
-    if (m.is_deleted(v) || m.is_boundary(v) || m.classification(v).dim != GeomDim::surface || !movable(v)) continue;
-    for (int guard = 0; guard < 4 && m.valence(v) > opt.max_valence; ++guard) {
-      if (!split_node(j, v, geometry, opt.smooth_iterations)) return fail("a stitched node of too high valence could not be split");
-      ++out.valence_repairs;
-    }
-    if (m.valence(v) > opt.max_valence) return fail("a stitched node keeps too high a valence");
+  // Valence repair: no interior node the pull touched keeps more than max_valence quads (merged
+  // nodes, and nodes that corner operations gave an edge more). Where a face open cannot split it
+  // (a node on a curve, or one that may not move), the pull is refused.
+  // A face open gives its two edge ends a quad more, so the scan starts again after each split.
+  for (int round = 0;; ++round) {
+    std::set<Node> touched;
+    for (const MergeGroup& g : cp.groups) touched.insert(g.keep);
+    const auto& recs = j.records();
+    for (std::size_t r = mark; r < recs.size(); ++r)
+      if ((recs[r].kind == EditRecord::Kind::set_corners || recs[r].kind == EditRecord::Kind::add_quad) &&
+          recs[r].index < m.quad_capacity() && !m.is_deleted(Quad(recs[r].index)))
+        for (int k = 0; k < 4; ++k) touched.insert(m.corner(Quad(recs[r].index), k));
+    Node high;
+    for (Node v : touched)
+      if (!m.is_deleted(v) && !m.is_boundary(v) && m.valence(v) > opt.max_valence) {
+        high = v;
+        break;
+      }
+    if (!high.is_valid()) break;
+    if (round >= 64 || m.classification(high).dim != GeomDim::surface || !movable(high))
+      return fail("the stitch would leave a node of too high valence");
+    if (!split_node(j, high, geometry, opt.smooth_iterations, movable))
+      return fail("a stitched node of too high valence could not be split");
+    ++out.valence_repairs;
   }
   for (Node v : loose)
     if (!m.is_deleted(v) && !m.is_boundary(v) && m.valence(v) < 3) return fail("the stitch leaves a doublet");

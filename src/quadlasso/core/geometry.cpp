@@ -40,7 +40,26 @@ PolylineGeometry::PolylineGeometry(const QuadMesh& m) {
   for (auto& [curve, set] : edges) {
     std::vector<Segment>& segs = curves_[curve];
     for (auto [a, b] : set) segs.push_back({m.position(Node(a)), m.position(Node(b))});
+    // Straight when every segment end lies on the line through the curve's two farthest points.
+    Vec3 p0 = segs.front().a, p1 = segs.front().a;
+    double far = 0;
+    for (const Segment& s : segs)
+      for (const Vec3& x : {s.a, s.b})
+        if ((x - p0).norm() > far) {
+          far = (x - p0).norm();
+          p1 = x;
+        }
+    bool line = far > 0;
+    const Vec3 dir = line ? Vec3((p1 - p0) / far) : Vec3::UnitX();
+    for (const Segment& s : segs)
+      for (const Vec3& x : {s.a, s.b}) line = line && ((x - p0) - (x - p0).dot(dir) * dir).norm() <= 1e-12 * far;
+    straight_[curve] = line;
   }
+}
+
+bool PolylineGeometry::straight(int curve) const {
+  auto it = straight_.find(curve);
+  return it != straight_.end() && it->second;
 }
 
 std::size_t PolylineGeometry::segments(int curve) const {

@@ -26,6 +26,9 @@ class Geometry {
   virtual CurvePoint project_to_curve(int curve, const Vec3& p) const = 0;
   //! Whether parameters returned by project_to_curve are the model's own (written to files).
   virtual bool exact() const = 0;
+  //! Whether the curve is a straight segment. Nodes of a straight curve may merge along it and the
+  //! mesh keeps its area exactly; on a curved one a merge would cut a corner off the boundary.
+  virtual bool straight(int curve) const = 0;
 };
 
 //! Curves as the polylines of the input mesh: each curve's line elements, and the boundary or
@@ -36,6 +39,7 @@ class PolylineGeometry : public Geometry {
   explicit PolylineGeometry(const QuadMesh& m);
   CurvePoint project_to_curve(int curve, const Vec3& p) const override;
   bool exact() const override { return false; }
+  bool straight(int curve) const override;
   //! Segments known for a curve (for tests).
   std::size_t segments(int curve) const;
 
@@ -44,6 +48,7 @@ class PolylineGeometry : public Geometry {
     Vec3 a, b;
   };
   std::map<int, std::vector<Segment>> curves_;
+  std::map<int, bool> straight_;
 };
 
 }  // namespace quadlasso

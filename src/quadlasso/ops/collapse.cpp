@@ -84,6 +84,13 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
                                      m.tag(v), m.classification(v).entity, p);
           return plan;
         }
+      if (geometry)
+        for (Node v : curve_nodes)
+          if (!geometry->straight(m.classification(v).entity)) {
+            plan.refusal = fmt::format("it would merge node {} into model point {} along curve {}, which is not straight",
+                                       m.tag(v), p, m.classification(v).entity);
+            return plan;
+          }
       g.keep = points[0];
       g.target = m.position(g.keep);
       g.cls = m.classification(g.keep);
@@ -94,6 +101,12 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
     } else if (!curve_nodes.empty()) {
       g.keep = curve_nodes[0];
       g.cls = m.classification(g.keep);
+      if (curve_nodes.size() > 1 && geometry && !geometry->straight(g.cls.entity)) {
+        plan.refusal = fmt::format("it would merge nodes {} and {} along curve {}, which is not straight (the boundary "
+                                   "would lose area)",
+                                   m.tag(curve_nodes[0]), m.tag(curve_nodes[1]), g.cls.entity);
+        return plan;
+      }
       if (curve_nodes.size() == 1) {
         g.target = m.position(g.keep);
       } else {

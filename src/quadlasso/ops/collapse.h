@@ -11,7 +11,8 @@
 //!   one model point, and its curve nodes must lie on curves that the point bounds;
 //! - otherwise a group with curve nodes keeps them on their curve: one curve node keeps its
 //!   position, several (all on the same curve) meet at their centroid projected on the curve;
-//!   nodes of two different curves are never merged;
+//!   nodes of two different curves are never merged; nodes of one curve merge only where the
+//!   curve is straight (elsewhere the boundary would lose area);
 //! - otherwise the group meets at its centroid.
 //! Line elements follow their nodes; a line whose two ends merge disappears.
 //! The edit is one transaction: a collapse that would leave an invalid mesh is refused and leaves

@@ -140,7 +140,9 @@ void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
       if (geo_ != nullptr) {
         double h = 0;
         for (Quad q : fan) h = std::max(h, std::sqrt(std::abs(m_.area(q))));
-        movable = h > 0 && knows_curve(*geo_, c.entity, m_.position(v), h);
+        // Only along straight curves: a node sliding along a curved one would cut a corner off
+        // the boundary, and the mesh would lose area.
+        movable = h > 0 && geo_->straight(c.entity) && knows_curve(*geo_, c.entity, m_.position(v), h);
       }
     } else if (c.dim == GeomDim::surface && f.closed && !fan.empty()) {
       // Planar surfaces only, and one surface around the node: it moves in that plane.

@@ -1,0 +1,182 @@
+// The lasso method end to end through the command line, on every geo/ model: the paper's example
+// reproduced, structured grids meeting their goal, and the invariants of DESIGN.md everywhere.
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "integration/invariants.h"
+#include "integration/support.h"
+#include "quadlasso/core/errors.h"
+#include "quadlasso/core/quality.h"
+#include "quadlasso/io/msh_convert.h"
+
+using namespace quadlasso;
+using namespace quadlasso::test;
+
+namespace {
+
+nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(read_text(path)); }
+
+Eigen::AlignedBox3d bounds(const QuadMesh& m) {
+  Eigen::AlignedBox3d b;
+  for (std::size_t i = 0; i < m.node_capacity(); ++i) b.extend(m.position(Node(static_cast<std::uint32_t>(i))));
+  return b;
+}
+
+std::string box_spec(double x0, double y0, double x1, double y1) { return fmt::format("box:{},{},{},{}", x0, y0, x1, y1); }
+
+// Coarsens through the command line and checks every invariant against the input.
+void coarsen_and_check(const std::string& model_name, const std::string& region, const std::string& method,
+                       double area_tolerance, const std::vector<std::string>& extra = {}) {
+  SCOPED_TRACE(model_name + " " + region + " " + method);
+  const std::string in = meshed(model_name);
+  const std::string dir = scratch_dir("sweep");
+  const std::string out = dir + "/out.msh";
+  std::vector<std::string> args{"coarsen", in, "-o", out, "--region", region, "--method", method, "-q", "--report", dir + "/r.json"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const RunResult r = run_cli(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const MshDocument before = read_document(in);
+  const MshDocument after = read_document(out);
+  InvariantOptions opt;
+  opt.area_tolerance = area_tolerance;
+  const InvariantReport inv = check_invariants(before, after, region_tags(before, region), opt);
+  EXPECT_TRUE(inv.ok()) << inv.text();
+  const nlohmann::json rep = read_json(dir + "/r.json");
+  EXPECT_EQ(rep["quads_before"].get<std::size_t>() - rep["removed"].get<std::size_t>(), after.mesh.n_quads());
+  EXPECT_EQ(summarize_quality(after.mesh).inverted, 0u);
+}
+
+class Sweep : public ::testing::TestWithParam<std::string> {};
+
+std::string param_name(const ::testing::TestParamInfo<std::string>& info) {
+  std::string s = info.param.substr(0, info.param.size() - 4);
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return s;
+}
+
+}  // namespace
+
+TEST(LassoMethod, PaperExampleOnAPavedDiskBeatsFiftyFourPercentInOnePass) {
+  // The paper (section 4.4): a paved circular surface, an interior region of 109 quads, one pass
+  // removes 59 of them. Here: the paved disk, the 113 quads whose centres lie within 0.25 of the
+  // centre, one pass.
+  const std::string in = meshed("disk.geo");
+  const std::string dir = scratch_dir("paper");
+  const std::string out = dir + "/out.msh";
+  const RunResult r = run_cli({"coarsen", in, "-o", out, "--region", "disk:0,0,0.25", "--ratio", "0.65", "--max-passes", "1",
+                               "--report", dir + "/r.json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json rep = read_json(dir + "/r.json");
+  const double region = rep["region_before"].get<double>();
+  const double removed = rep["removed"].get<double>();
+  EXPECT_GE(region, 100);
+  EXPECT_LE(region, 120);
+  EXPECT_GT(removed / region, 0.54) << removed << " of " << region;
+  EXPECT_EQ(rep["passes"].size(), 1u);
+  const MshDocument before = read_document(in), after = read_document(out);
+  EXPECT_GE(summarize_quality(after.mesh).min_scaled_jacobian, 0.3);
+  InvariantOptions opt;
+  opt.area_tolerance = 1e-9;
+  const InvariantReport inv = check_invariants(before, after, region_tags(before, "disk:0,0,0.25"), opt);
+  EXPECT_TRUE(inv.ok()) << inv.text();  // includes: no new interior node of valence 6 or more
+}
+
+TEST(LassoMethod, StructuredGridMeetsRatioInAnInteriorBox) {
+  const std::string in = meshed("channel.geo");
+  const std::string dir = scratch_dir("grid");
+  const RunResult r = run_cli({"coarsen", in, "-o", dir + "/out.msh", "--region", "box:1,0.2,5,0.8", "--ratio", "0.5",
+                               "--report", dir + "/r.json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json rep = read_json(dir + "/r.json");
+  const long goal = rep["goal"].get<long>(), removed = rep["removed"].get<long>(), tol = rep["tolerance"].get<long>();
+  EXPECT_TRUE(rep["reached"].get<bool>());
+  EXPECT_LE(std::abs(removed - goal), tol) << removed << " removed for a goal of " << goal << " +- " << tol;
+}
+
+TEST(LassoMethod, StructuredGridMeetsRatioInABoxAcrossTheChannel) {
+  // The box touches both walls: its lassos end on the boundary.
+  const std::string in = meshed("channel.geo");
+  const std::string dir = scratch_dir("grid-walls");
+  const RunResult r = run_cli({"coarsen", in, "-o", dir + "/out.msh", "--region", "box:1,-1,5,2", "--ratio", "0.5",
+                               "--report", dir + "/r.json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json rep = read_json(dir + "/r.json");
+  const long goal = rep["goal"].get<long>(), removed = rep["removed"].get<long>(), tol = rep["tolerance"].get<long>();
+  EXPECT_LE(std::abs(removed - goal), tol) << removed << " removed for a goal of " << goal << " +- " << tol;
+  const MshDocument before = read_document(in), after = read_document(dir + "/out.msh");
+  const InvariantReport inv = check_invariants(before, after, region_tags(before, "box:1,-1,5,2"));
+  EXPECT_TRUE(inv.ok()) << inv.text();
+}
+
+TEST(LassoMethod, SameInputAndOptionsGiveTheSameBytes) {
+  const std::string in = meshed("plate-hole.geo");
+  const std::string dir = scratch_dir("determinism");
+  for (const char* name : {"/a.msh", "/b.msh"}) {
+    const RunResult r = run_cli({"coarsen", in, "-o", dir + name, "--region", "box:-1.5,-0.8,0.2,0.8", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_EQ(read_text(dir + "/a.msh"), read_text(dir + "/b.msh"));
+}
+
+TEST(LassoMethod, RegionAcrossTwoSurfacesOfOppositeOrientation) {
+  coarsen_and_check("l-bracket.geo", "box:0,0,1.6,1.6", "lasso", 1e-9);
+}
+
+TEST(LassoMethod, WholeSurfaceByPhysicalName) { coarsen_and_check("l-bracket.geo", "physical:bracket", "lasso", 1e-9); }
+
+TEST(LassoMethod, TiltedPlane) {
+  const MshDocument d = read_document(meshed("tilted-plate.geo"));
+  const auto b = bounds(d.mesh);
+  coarsen_and_check("tilted-plate.geo", box_spec(b.min().x(), b.min().y(), b.center().x(), b.max().y()), "lasso", 1e-9);
+}
+
+TEST(LassoMethod, ImpossibleGoalGivesTheBestResultAndAWarning) {
+  const std::string in = meshed("channel.geo");
+  const std::string dir = scratch_dir("impossible");
+  const RunResult r = run_cli({"coarsen", in, "-o", dir + "/out.msh", "--region", "box:2,0.2,3,0.8", "--goal", "100000"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("goal was not met"), std::string::npos) << r.err;
+  EXPECT_TRUE(exists(dir + "/out.msh"));
+}
+
+TEST(LassoMethod, EmptyRegionIsRefused) {
+  const std::string in = meshed("channel.geo");
+  const std::string dir = scratch_dir("empty-region");
+  const RunResult r = run_cli({"coarsen", in, "-o", dir + "/out.msh", "--region", "box:100,100,101,101"});
+  EXPECT_EQ(r.exit_code, static_cast<int>(ExitCode::bad_spec));
+  EXPECT_NE(r.err.find("selects no quads"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(dir + "/out.msh"));
+}
+
+TEST(AdaptiveChordMethod, PullsClosedChordsInAStructuredBox) {
+  const std::string in = meshed("channel.geo");
+  const std::string dir = scratch_dir("adaptive");
+  const RunResult r = run_cli({"coarsen", in, "-o", dir + "/out.msh", "--region", "box:1,0.2,5,0.8", "--method",
+                               "adaptive-chord", "--report", dir + "/r.json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json rep = read_json(dir + "/r.json");
+  EXPECT_GT(rep["removed"].get<long>(), 0);
+  const MshDocument before = read_document(in), after = read_document(dir + "/out.msh");
+  EXPECT_TRUE(check_invariants(before, after, region_tags(before, "box:1,0.2,5,0.8")).ok());
+}
+
+TEST_P(Sweep, InvariantsHoldForSeveralRegionsAndBothMethods) {
+  const std::string model_name = GetParam();
+  const MshDocument d = read_document(meshed(model_name));
+  const auto b = bounds(d.mesh);
+  const Vec3 lo = b.min(), hi = b.max(), c = b.center(), size = hi - lo;
+  const double tol = 1e-9;  // curved boundaries keep their nodes: the area is exact too
+  // An interior box, a box on the domain boundary, and every quad of the model.
+  const std::vector<std::string> regions{
+      box_spec(lo.x() + 0.2 * size.x(), lo.y() + 0.2 * size.y(), c.x(), c.y() + 0.2 * size.y()),
+      box_spec(lo.x() - 1, lo.y() - 1, lo.x() + 0.4 * size.x(), hi.y() + 1),
+      box_spec(lo.x() - 1, lo.y() - 1, hi.x() + 1, hi.y() + 1)};
+  for (const std::string& region : regions)
+    for (const char* method : {"lasso", "adaptive-chord"}) coarsen_and_check(model_name, region, method, tol, {"--ratio", "0.4"});
+}
+
+INSTANTIATE_TEST_SUITE_P(Geo, Sweep, ::testing::ValuesIn(all_models()), param_name);
