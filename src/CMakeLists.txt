@@ -7,6 +7,7 @@ add_library(quadlasso
   quadlasso/core/geometry.cpp
   quadlasso/dual/chords.cpp
   quadlasso/history/journal.cpp
+  quadlasso/history/qlog.cpp
   quadlasso/ops/collapse.cpp
   quadlasso/ops/pull_chord.cpp
   quadlasso/ops/doublet.cpp
@@ -40,6 +41,8 @@ quadlasso_warnings(quadlasso)
 add_library(quadlasso_gmsh
   quadlasso/gmsh/gmsh_session.cpp
   quadlasso/gmsh/mesher.cpp
+  quadlasso/gmsh/gmsh_geometry.cpp
+  quadlasso/gmsh/size_field.cpp
 )
 add_library(quadlasso::gmsh ALIAS quadlasso_gmsh)
 set_target_properties(quadlasso_gmsh PROPERTIES EXPORT_NAME gmsh)
@@ -59,6 +62,7 @@ add_executable(quadlasso_cli
   cli/cmd_chords.cpp
   cli/cmd_coarsen.cpp
   cli/cmd_render.cpp
+  cli/cmd_restore.cpp
 )
 set_target_properties(quadlasso_cli PROPERTIES OUTPUT_NAME quadlasso RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(quadlasso_cli PRIVATE quadlasso quadlasso_gmsh CLI11::CLI11)

@@ -15,6 +15,7 @@ add_executable(quadlasso_unit_tests
   unit/test_smooth.cpp
   unit/test_svg.cpp
   unit/test_msh_io.cpp
+  unit/test_qlog.cpp
 )
 target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_unit_tests PRIVATE quadlasso GTest::gtest_main)
@@ -28,6 +29,8 @@ add_executable(quadlasso_integration_tests
   integration/test_cli_errors.cpp
   integration/invariants.cpp
   integration/test_coarsen.cpp
+  integration/test_size_field.cpp
+  integration/test_restore.cpp
 )
 target_include_directories(quadlasso_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_integration_tests PRIVATE quadlasso quadlasso_gmsh Gmsh::gmsh GTest::gtest_main)

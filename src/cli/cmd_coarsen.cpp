@@ -1,8 +1,15 @@
-//! `quadlasso coarsen IN.msh -o OUT.msh --region SPEC [--ratio R | --goal N]`: the lasso method.
+//! `quadlasso coarsen IN.msh -o OUT.msh (--region SPEC [--ratio R | --goal N] | --size-field SPEC [--trigger T])
+//! [--geo MODEL.geo]`: the lasso method.
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -13,7 +20,12 @@
 #include "quadlasso/core/errors.h"
 #include "quadlasso/core/quality.h"
 #include "quadlasso/core/validity.h"
+#include "quadlasso/gmsh/gmsh_geometry.h"
+#include "quadlasso/gmsh/gmsh_session.h"
+#include "quadlasso/gmsh/size_field.h"
+#include "quadlasso/history/qlog.h"
 #include "quadlasso/io/atomic_file.h"
+#include "quadlasso/io/msh_writer.h"
 #include "quadlasso/report/svg.h"
 
 namespace quadlasso::cli {
@@ -21,10 +33,13 @@ namespace quadlasso::cli {
 namespace {
 
 struct CoarsenArgs {
-  std::string in, out, region, method = "lasso", quality_ops = "auto", report, svg, format = "msh41";
+  std::string in, out, region, method = "lasso", quality_ops = "auto", report, svg, format = "msh41", log;
   double ratio = -1, min_quality = 0.3;
   long long goal = -1, tolerance = -1;
   int max_passes = 0, max_valence = 5;
+  std::string size_field, geo;  // --size-field SPEC, --geo MODEL.geo
+  double trigger = -1;          // --trigger (default 1.5 with --size-field)
+  bool quality_view = false;    // --quality-view
 };
 
 RegionContext region_context(const MshDocument& doc) {
@@ -72,7 +87,66 @@ nlohmann::json to_json(const CoarsenReport& r, const std::string& in, const std:
     passes.push_back(pj);
   }
   j["passes"] = passes;
+  // Size-field coarsening: the too-fine region's parts as they were, and what covers them now.
+  nlohmann::json parts = nlohmann::json::array();
+  for (const PartReport& p : r.parts)
+    parts.push_back({{"quads_before", p.quads_before}, {"quads_after", p.quads_after}, {"goal", p.goal},
+                     {"median_own_over_wanted_before", p.median_ratio_before},
+                     // null when no quad is left covering the part (its area went to a neighbour's quads)
+                     {"median_own_over_wanted_after", p.quads_after ? nlohmann::json(p.median_ratio_after) : nlohmann::json()}});
+  j["parts"] = parts;
+  j["seconds_size_field"] = r.seconds_size_field;
   return j;
+}
+
+// The scaled Jacobian of every quad as an element-data view, in element-tag order: Gmsh lists it
+// under Post-processing and colours the mesh with it, so the result can be inspected in the GUI.
+MshElementData quality_view(const QuadMesh& m) {
+  std::vector<std::pair<std::size_t, double>> values;
+  values.reserve(m.n_quads());
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (!m.is_deleted(q)) values.emplace_back(m.tag(q), scaled_jacobian(m, q));
+  }
+  std::sort(values.begin(), values.end());
+  MshElementData view;
+  view.name = "scaled Jacobian";
+  for (const auto& [tag, sj] : values) {
+    view.tags.push_back(tag);
+    view.values.push_back(sj);
+  }
+  return view;
+}
+
+// The output file: the document, with the quality view appended when asked for. The view is not
+// part of the mesh: a file read back skips it, so it changes no fingerprint of the log.
+MshFile output_file(const MshDocument& doc, bool with_quality_view) {
+  MshFile f = to_msh(doc);
+  if (with_quality_view) f.element_data.push_back(quality_view(doc.mesh));
+  return f;
+}
+
+// The mesh and its log: both are built and the log checked in memory, both written to temporaries,
+// then the mesh is renamed into place and the log after it; if the log cannot be committed the
+// mesh is removed again, so a failed run never leaves a mesh without its log.
+void write_with_log(const CoarsenArgs& a, const MshDocument& doc, const Journal& journal, const LogRecorder& recorder,
+                    const CoarsenReport& rep, int version) {
+  std::vector<PassMark> marks;
+  for (const PassReport& p : rep.passes)
+    marks.push_back({p.journal_mark, p.removed, p.pulled, p.edge_swaps, p.face_opens, p.templates});
+  const std::string text = format_msh(output_file(doc, a.quality_view), MshWriteOptions{version});
+  const std::string log_text = format_log(recorder.finish(doc, journal, marks, text, version));
+  AtomicFile mesh_file(a.out);
+  AtomicFile log_file(a.log);
+  mesh_file.write(text);
+  log_file.write(log_text);
+  mesh_file.commit();
+  try {
+    log_file.commit();
+  } catch (...) {
+    std::remove(a.out.c_str());
+    throw;
+  }
 }
 
 }  // namespace
@@ -84,8 +158,13 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("-o,--output", a->out, "the coarsened .msh to write")->required();
   cmd->add_option("--region", a->region,
                   "quads that may change: box:x0,y0,x1,y1 | disk:cx,cy,r | physical:NAME_OR_TAG | surface:TAG | "
-                  "elements:FILE (join several with +)")
-      ->required();
+                  "elements:FILE (join several with +); give --region or --size-field");
+  cmd->add_option("--size-field", a->size_field,
+                  "the wanted element size instead of a region: a Gmsh MathEval expression in x, y, z, a .geo file whose "
+                  "Background Field it is, or a .pos/.msh view");
+  cmd->add_option("--trigger", a->trigger,
+                  "with --size-field: a quad is too fine where the wanted size is at least this times its own (default 1.5)");
+  cmd->add_option("--geo", a->geo, "the .geo model the mesh was made from: boundary nodes slide on its exact curves");
   cmd->add_option("--ratio", a->ratio, "share of the region's quads to remove (default 0.5)");
   cmd->add_option("--goal", a->goal, "number of quads to remove (instead of --ratio)");
   cmd->add_option("--tolerance", a->tolerance, "accepted distance from the goal, in quads (default 10% of the goal)");
@@ -97,7 +176,12 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--report", a->report, "write a JSON report of every pass");
   cmd->add_option("--svg", a->svg, "write a before/after picture with the region highlighted");
   cmd->add_option("--format", a->format, "msh41 (default) or msh22");
-  cmd->footer("Example: quadlasso coarsen disk.msh -o coarse.msh --region disk:0,0,0.3 --ratio 0.5 --report r.json");
+  cmd->add_option("--log", a->log, "write the coarsening log that `quadlasso restore` undoes the run with (.qlog)");
+  cmd->add_flag("--quality-view", a->quality_view,
+                "append the scaled Jacobian of every quad to the output as a view ($ElementData) that Gmsh shows");
+  cmd->footer(
+      "Example: quadlasso coarsen disk.msh -o coarse.msh --region disk:0,0,0.3 --ratio 0.5 --report r.json\n"
+      "         quadlasso coarsen far-field.msh -o coarse.msh --size-field \"0.19+0.19*Step(Sqrt((x-6)^2+(y-5)^2)-3)\" --geo far-field.geo");
   return {cmd, [a, &global]() {
     if (a->ratio != -1 && a->goal != -1) throw InputError("give --ratio or --goal, not both", ExitCode::usage);
     if (a->ratio != -1 && !(a->ratio > 0 && a->ratio < 1))
@@ -108,6 +192,22 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
       throw InputError(fmt::format("--min-quality must be in [0, 1), not {}", a->min_quality), ExitCode::usage);
     if (a->max_passes < 0) throw InputError("--max-passes must not be negative", ExitCode::usage);
     if (a->max_valence < 4) throw InputError("--max-valence must be at least 4", ExitCode::usage);
+    const bool by_size = !a->size_field.empty();
+    if (a->region.empty() == !by_size)
+      throw InputError(by_size ? "give --region or --size-field, not both" : "give --region SPEC or --size-field SPEC: what to coarsen",
+                       ExitCode::usage);
+    if (by_size && (a->ratio != -1 || a->goal != -1 || a->tolerance != -1))
+      throw InputError("--ratio, --goal and --tolerance go with --region: with --size-field the goals come from the field", ExitCode::usage);
+    if (!by_size && a->trigger != -1) throw InputError("--trigger goes with --size-field", ExitCode::usage);
+    const double trigger = a->trigger == -1 ? 1.5 : a->trigger;
+    if (!(trigger >= 1) || !std::isfinite(trigger))
+      throw InputError(fmt::format("--trigger must be a number of at least 1, not {}", trigger), ExitCode::usage);
+    if (!a->log.empty()) {
+      std::error_code ec;
+      const auto log_path = std::filesystem::weakly_canonical(a->log, ec);
+      if (log_path == std::filesystem::weakly_canonical(a->out, ec) || log_path == std::filesystem::weakly_canonical(a->in, ec))
+        throw InputError(fmt::format("--log {} names the input or the output mesh; give the log its own file", a->log), ExitCode::usage);
+    }
     CoarsenOptions opt;
     if (a->method == "lasso") opt.method = CoarsenMethod::lasso;
     else if (a->method == "adaptive-chord") opt.method = CoarsenMethod::adaptive_chord;
@@ -125,16 +225,45 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
     for (const std::string& w : doc.warnings) warn(global, w);
     const ValidityReport before = check_validity(doc.mesh, doc.build_problems);
     if (!before.ok()) throw TopologyError(fmt::format("{} is not a valid mesh: {}", a->in, before.first_line()));
-    const Region region = parse_region(a->region, doc.mesh, region_context(doc));
+    Region region;
+    if (!by_size) region = parse_region(a->region, doc.mesh, region_context(doc));
+    // One Gmsh session for the exact geometry and the size field: the field is evaluated in the
+    // model's own session (and model, when it needs the model's curves).
+    std::optional<GmshSession> gmsh;
+    std::unique_ptr<GmshGeometry> geometry;
+    std::unique_ptr<SizeField> field;
+    if (!a->geo.empty() || by_size) gmsh.emplace();
+    if (!a->geo.empty()) {
+      geometry = std::make_unique<GmshGeometry>(*gmsh, a->geo);
+      geometry->check_mesh(doc.mesh, a->in);
+      opt.geometry = geometry.get();
+    }
+    if (by_size) {
+      field = std::make_unique<SizeField>(*gmsh, a->size_field, geometry.get());
+      if (!a->svg.empty()) region.in = too_fine_quads(doc.mesh, *field, trigger);
+    }
     QuadMesh original;
     if (!a->svg.empty()) original = doc.mesh;
 
     Journal journal(doc.mesh);
-    if (!global.quiet && isatty(2))
-      opt.progress = [](int pass, std::size_t removed, std::size_t left) {
-        fmt::print(stderr, "\rpass {}: {} quads removed, {} left in the region   ", pass, removed, left);
+    std::optional<LogRecorder> recorder;
+    if (!a->log.empty()) recorder.emplace(doc, journal);
+    // Progress only for a person watching: never into a pipe or a log file, never on stdout.
+    if (!global.quiet && isatty(2)) {
+      const auto started = std::chrono::steady_clock::now();
+      const std::size_t quads_before = doc.mesh.n_quads();
+      const int max_passes = opt.max_passes;
+      opt.progress = [started, quads_before, max_passes](int pass, std::size_t removed, std::size_t left) {
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        fmt::print(stderr, "\rpass {}{}: {} quads removed, {} in the mesh, {} left in the region, {:.1f} s   ", pass,
+                   max_passes > 0 ? fmt::format(" of at most {}", max_passes) : std::string(), removed,
+                   quads_before >= removed ? quads_before - removed : 0, left, seconds);
       };
-    const CoarsenReport rep = coarsen(journal, region, opt);
+      fmt::print(stderr, "coarsening {}: {} quads{}\n", a->in, quads_before,
+                 by_size ? std::string() : fmt::format(", {} in the region", region.count()));
+    }
+    const CoarsenReport rep = by_size ? coarsen_to_size(journal, SizeFieldOptions{field->function(), trigger}, opt)
+                                      : coarsen(journal, region, opt);
     if (opt.progress) fmt::print(stderr, "\n");
     for (const std::string& w : rep.warnings) warn(global, w);
 
@@ -142,8 +271,18 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
     const ValidityReport after = check_validity(doc.mesh);
     if (!after.ok()) throw Error(ExitCode::coarsen_failed, fmt::format("coarsening produced an invalid mesh: {}", after.first_line()));
 
-    write_document(a->out, doc, version);
-    if (!a->report.empty()) write_file_atomically(a->report, to_json(rep, a->in, a->out).dump(2) + "\n");
+    // The report and the picture are written to their temporaries and synced before the mesh is
+    // put in place, and renamed after it: a bad --report or --svg path, or a full disk, fails
+    // the run with no mesh written.
+    std::optional<AtomicFile> report_file, svg_file;
+    if (!a->report.empty()) {
+      nlohmann::json jr = to_json(rep, a->in, a->out);
+      if (by_size) jr["size_field"] = {{"spec", a->size_field}, {"kind", to_string(field->kind())}, {"trigger", trigger}};
+      if (geometry) jr["geo"] = a->geo;
+      report_file.emplace(a->report);
+      report_file->write(jr.dump(2) + "\n");
+      report_file->sync();
+    }
     if (!a->svg.empty()) {
       SvgPanel p0{&original, "before", region.in};
       std::vector<std::uint8_t> after_region(doc.mesh.quad_capacity(), 0);
@@ -151,10 +290,22 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
       SvgPanel p1{&doc.mesh, "after", after_region};
       SvgOptions so;
       so.color = SvgColor::region;
-      write_file_atomically(a->svg, render_svg({p0, p1}, so));
+      svg_file.emplace(a->svg);
+      svg_file->write(render_svg({p0, p1}, so));
+      svg_file->sync();
     }
+    if (recorder) write_with_log(*a, doc, journal, *recorder, rep, version);
+    else write_msh(a->out, output_file(doc, a->quality_view), MshWriteOptions{version});
+    if (report_file) report_file->commit();
+    if (svg_file) svg_file->commit();
     const QualitySummary q = summarize_quality(doc.mesh);
-    if (!global.quiet)
+    if (!global.quiet && by_size)
+      fmt::print("{}: {} -> {} quads ({} removed of about {} the size field asks, {} too-fine part{}, too-fine region {} -> {}), {} "
+                 "passes, scaled Jacobian min {} mean {}, {} s ({} s evaluating the field)\n",
+                 a->out, rep.quads_before, rep.quads_after, rep.removed, rep.goal, rep.parts.size(), rep.parts.size() == 1 ? "" : "s",
+                 rep.region_before, rep.region_after, rep.passes.size(), num(q.min_scaled_jacobian), num(q.mean_scaled_jacobian),
+                 num(rep.seconds, 2), num(rep.seconds_size_field, 3));
+    else if (!global.quiet)
       fmt::print("{}: {} -> {} quads ({} removed of {} asked, region {} -> {}), {} passes, scaled Jacobian min {} mean {}, {} s\n",
                  a->out, rep.quads_before, rep.quads_after, rep.removed, rep.goal, rep.region_before, rep.region_after,
                  rep.passes.size(), num(q.min_scaled_jacobian), num(q.mean_scaled_jacobian), num(rep.seconds, 2));

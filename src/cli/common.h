@@ -33,6 +33,7 @@ Command register_check(CLI::App& app, const GlobalOptions& global);
 Command register_chords(CLI::App& app, const GlobalOptions& global);
 Command register_coarsen(CLI::App& app, const GlobalOptions& global);
 Command register_render(CLI::App& app, const GlobalOptions& global);
+Command register_restore(CLI::App& app, const GlobalOptions& global);
 
 //! Reads a .msh into a document; throws the project's errors.
 MshDocument load_mesh(const std::string& path);

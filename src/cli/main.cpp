@@ -11,12 +11,14 @@
 
 #include "common.h"
 #include "quadlasso/core/errors.h"
+#include "quadlasso/gmsh/mesher.h"
 #include "quadlasso/io/atomic_file.h"
 
 namespace {
 
 extern "C" void on_signal(int sig) {
-  // Only async-signal-safe calls here: remove temporaries, say why, leave.
+  // Only async-signal-safe calls here: stop a running Gmsh, remove temporaries, say why, leave.
+  quadlasso::stop_gmsh();
   quadlasso::remove_all_temporaries();
   const char* msg = sig == SIGINT ? "quadlasso: interrupted (SIGINT); no output written\n"
                                   : "quadlasso: terminated (SIGTERM); no output written\n";
@@ -29,8 +31,14 @@ void install_signal_handlers() {
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
+  // One signal at a time: a second one while the handler cleans up waits (the handler exits).
+  sigaddset(&sa.sa_mask, SIGINT);
+  sigaddset(&sa.sa_mask, SIGTERM);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // Past a file-size limit (ulimit -f) a write then fails with EFBIG and is reported like a full
+  // disk, temporary removed, instead of the process being killed with its temporary left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 }  // namespace
@@ -48,7 +56,7 @@ int main(int argc, char** argv) {
 
   std::vector<cli::Command> commands;
   for (cli::Registrar reg : {&cli::register_mesh, &cli::register_quality, &cli::register_check, &cli::register_chords, &cli::register_coarsen,
-                              &cli::register_render})
+                              &cli::register_render, &cli::register_restore})
     commands.push_back(reg(app, global));
 
   try {
@@ -61,6 +69,16 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::string what = e.what();
+    // CLI11 says only "A subcommand is required" for a misspelt command: name it.
+    if (app.get_subcommands().empty()) {
+      std::string names;
+      for (const cli::Command& c : commands) names += (names.empty() ? "" : ", ") + c.app->get_name();
+      for (int i = 1; i < argc; ++i)
+        if (argv[i][0] != '-') {
+          what = fmt::format("unknown command '{}' (commands: {})", argv[i], names);
+          break;
+        }
+    }
     fmt::print(stderr, "quadlasso: error: {} (see quadlasso --help)\n", what);
     return static_cast<int>(ExitCode::usage);
   }

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -54,6 +55,9 @@ std::string gmsh_program() {
   return env && *env ? env : "gmsh";
 }
 
+// The running gmsh program, for stop_gmsh (0: none). Lock-free, so a signal handler may read it.
+std::atomic<pid_t> g_gmsh_pid{0};
+
 struct RunOutcome {
   int exit_code = -1;
   int signal = 0;
@@ -68,13 +72,28 @@ RunOutcome run_gmsh(const std::vector<std::string>& args) {
   int fds[2];
   if (::pipe(fds) != 0) throw GmshError(fmt::format("cannot start Gmsh: {}", std::strerror(errno)));
   std::fflush(nullptr);
+  // SIGINT and SIGTERM are held from the fork until the child's pid is recorded, so that the
+  // handler always knows the child it must stop; the child gets the caller's mask back.
+  sigset_t stop_signals, saved;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  ::sigprocmask(SIG_BLOCK, &stop_signals, &saved);
   const pid_t pid = ::fork();
   if (pid < 0) {
+    const int err = errno;
+    ::sigprocmask(SIG_SETMASK, &saved, nullptr);
     ::close(fds[0]);
     ::close(fds[1]);
-    throw GmshError(fmt::format("cannot start Gmsh: {}", std::strerror(errno)));
+    throw GmshError(fmt::format("cannot start Gmsh: {}", std::strerror(err)));
   }
   if (pid == 0) {
+    // Gmsh gets the default dispositions (quadlasso's handler must not run in the child, and a
+    // file-size limit must stop Gmsh with a signal quadlasso reports rather than a short file).
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    ::signal(SIGXFSZ, SIG_DFL);
+    ::sigprocmask(SIG_SETMASK, &saved, nullptr);
     ::close(fds[0]);
     ::dup2(fds[1], 1);
     ::dup2(fds[1], 2);
@@ -90,6 +109,8 @@ RunOutcome run_gmsh(const std::vector<std::string>& args) {
     (void)w;
     ::_exit(127);
   }
+  g_gmsh_pid.store(pid);
+  ::sigprocmask(SIG_SETMASK, &saved, nullptr);
   ::close(fds[1]);
   RunOutcome out;
   char buf[8192];
@@ -103,6 +124,7 @@ RunOutcome run_gmsh(const std::vector<std::string>& args) {
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
+  g_gmsh_pid.store(0);
   if (WIFSIGNALED(status)) out.signal = WTERMSIG(status);
   else if (WIFEXITED(status)) out.exit_code = WEXITSTATUS(status);
   return out;
@@ -128,6 +150,15 @@ std::size_t non_quads(const MshFile& f) {
 }
 
 }  // namespace
+
+void stop_gmsh() noexcept {
+  const pid_t pid = g_gmsh_pid.exchange(0);
+  if (pid <= 0) return;
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+}
 
 MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult* result) {
   namespace fs = std::filesystem;

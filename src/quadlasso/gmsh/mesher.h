@@ -40,4 +40,10 @@ struct MeshResult {
 //! .geo is missing, GmshError when Gmsh reports an error or crashes.
 MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult* result = nullptr);
 
+//! Kills the gmsh program mesh_geo is running, if any, and waits for it. Async-signal-safe: the
+//! SIGINT/SIGTERM handler calls it, so that a stopped `quadlasso mesh` leaves no Gmsh running
+//! (a signal sent to quadlasso alone does not reach its child) and writing into the temporary
+//! folder that the handler then removes.
+void stop_gmsh() noexcept;
+
 }  // namespace quadlasso

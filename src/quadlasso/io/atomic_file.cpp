@@ -1,11 +1,13 @@
 #include "quadlasso/io/atomic_file.h"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -43,6 +45,25 @@ void release(int slot) {
   if (slot >= 0) g_used[slot].store(false);
 }
 
+// Holds SIGINT and SIGTERM back while a temporary is created and registered, so that a signal
+// cannot arrive when the file exists but the handler does not know it yet.
+class SignalsHeld {
+ public:
+  SignalsHeld() {
+    sigset_t s;
+    sigemptyset(&s);
+    sigaddset(&s, SIGINT);
+    sigaddset(&s, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &s, &old_);
+  }
+  ~SignalsHeld() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  SignalsHeld(const SignalsHeld&) = delete;
+  SignalsHeld& operator=(const SignalsHeld&) = delete;
+
+ private:
+  sigset_t old_;
+};
+
 }  // namespace
 
 void remove_all_temporaries() noexcept {
@@ -64,10 +85,14 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   const std::string pattern = (dir / ("." + dest.filename().string() + ".tmp-XXXXXX")).string();
   std::vector<char> buf(pattern.begin(), pattern.end());
   buf.push_back('\0');
-  const int fd = ::mkstemp(buf.data());
+  int fd = -1;
+  {
+    const SignalsHeld held;
+    fd = ::mkstemp(buf.data());
+    if (fd >= 0) slot_ = register_temporary(buf.data(), false);
+  }
   if (fd < 0) throw OutputError(fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
   temp_ = buf.data();
-  slot_ = register_temporary(temp_, false);
   file_ = ::fdopen(fd, "wb");
   if (!file_) {
     const int err = errno;
@@ -95,9 +120,13 @@ void AtomicFile::write(std::string_view bytes) {
     throw OutputError(fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
 }
 
-void AtomicFile::commit() {
+void AtomicFile::sync() {
   if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0)
     throw OutputError(fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
+}
+
+void AtomicFile::commit() {
+  sync();
   const int rc = std::fclose(file_);
   file_ = nullptr;
   if (rc != 0) throw OutputError(fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
@@ -118,9 +147,14 @@ TemporaryFolder::TemporaryFolder() {
   const std::string pattern = ((ec ? std::filesystem::path("/tmp") : base) / "quadlasso-XXXXXX").string();
   std::vector<char> buf(pattern.begin(), pattern.end());
   buf.push_back('\0');
-  if (!::mkdtemp(buf.data())) throw OutputError(fmt::format("cannot create a temporary folder: {}", std::strerror(errno)));
+  bool made = false;
+  {
+    const SignalsHeld held;
+    made = ::mkdtemp(buf.data()) != nullptr;
+    if (made) slot_ = register_temporary(buf.data(), true);
+  }
+  if (!made) throw OutputError(fmt::format("cannot create a temporary folder: {}", std::strerror(errno)));
   path_ = buf.data();
-  slot_ = register_temporary(path_, true);
 }
 
 TemporaryFolder::~TemporaryFolder() {

@@ -23,6 +23,9 @@ class AtomicFile {
 
   //! Appends bytes; throws OutputError on a write error (disk full, I/O error).
   void write(std::string_view bytes);
+  //! Flushes and syncs the written bytes (throws OutputError on a write error). A command with
+  //! several outputs syncs them all before it commits any, so that a full disk leaves none.
+  void sync();
   //! Flushes, syncs and renames the temporary file onto the destination.
   void commit();
 

@@ -66,6 +66,17 @@ struct MshElementBlock {
   std::vector<std::size_t> nodes;  //!< msh_nodes_per_element(type) per element
 };
 
+//! A post-processing view with one real value per element, written as an `$ElementData`
+//! section after `$Elements` so that Gmsh shows it over the mesh (e.g. a quality map). In msh
+//! 2.2 an element written once per physical group gets its value on each of its lines.
+struct MshElementData {
+  std::string name;                //!< the view's name (string tag); no double quote, no line break
+  double time = 0;                 //!< the real tag
+  int time_step = 0;               //!< the first integer tag
+  std::vector<std::size_t> tags;   //!< element tags, each an element of `element_blocks`
+  std::vector<double> values;      //!< one per tag (one component)
+};
+
 struct MshFile {
   int version_major = 4;  //!< 4 (4.1) or 2 (2.2)
   int version_minor = 1;
@@ -75,6 +86,9 @@ struct MshFile {
   std::vector<MshElementBlock> element_blocks;
   //! Names of sections that were skipped because they are not mesh data (e.g. "$NodeData").
   std::vector<std::string> skipped_sections;
+  //! Views the writer appends (the reader never fills this: it skips `$ElementData` and lists it
+  //! in `skipped_sections`).
+  std::vector<MshElementData> element_data;
 
   //! 2.2 files only: each element's physical tags as written (an element written once per
   //! group it belongs to is merged back into one element). Entities derived from elementary

@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <iterator>
@@ -10,6 +11,8 @@
 #include <map>
 #include <set>
 #include <string_view>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -114,6 +117,58 @@ void validate(const MshFile& f, int version) {
              fmt::format("element block {} holds {}s but has dimension {}", i + 1, msh_element_name(b.type), b.dim));
     for (std::size_t t : b.tags)
       if (t == 0) refuse(version, fmt::format("element block {} has an element tag 0", i + 1));
+  }
+  if (f.element_data.empty()) return;
+  std::unordered_set<std::size_t> elements;
+  for (const MshElementBlock& b : f.element_blocks) elements.insert(b.tags.begin(), b.tags.end());
+  for (const MshElementData& d : f.element_data) {
+    if (d.name.find_first_of("\"\n\r") != std::string::npos)
+      refuse(version, fmt::format("view name \"{}\" contains a double quote or a line break", d.name));
+    if (d.values.size() != d.tags.size())
+      refuse(version, fmt::format("view \"{}\" has {} element tags but {} values", d.name, d.tags.size(), d.values.size()));
+    if (!std::isfinite(d.time)) refuse(version, fmt::format("view \"{}\" has a time that is not a finite number", d.name));
+    std::unordered_set<std::size_t> seen;
+    for (std::size_t i = 0; i < d.tags.size(); ++i) {
+      if (!elements.count(d.tags[i]))
+        refuse(version, fmt::format("view \"{}\" has a value for element {}, which the mesh does not have", d.name, d.tags[i]));
+      if (!seen.insert(d.tags[i]).second)
+        refuse(version, fmt::format("view \"{}\" has two values for element {}", d.name, d.tags[i]));
+      // Gmsh would read "nan" or "inf" as a number of its own choosing, or stop reading.
+      if (!std::isfinite(d.values[i]))
+        refuse(version, fmt::format("view \"{}\" has a value for element {} that is not a finite number", d.name, d.tags[i]));
+    }
+  }
+}
+
+// Where an element's lines are: the first number it is written with and how many lines (more
+// than one only in msh 2.2, for an element in several physical groups).
+using LineSpan = std::pair<std::size_t, std::size_t>;
+
+// The $ElementData sections, one per view, in the layout Gmsh writes: one string tag (the name),
+// one real tag (the time), three integer tags (time step, one component, number of values).
+void write_element_data(Emitter& out, const MshFile& f, const std::function<LineSpan(std::size_t)>& span) {
+  for (const MshElementData& d : f.element_data) {
+    std::size_t n = 0;
+    for (std::size_t t : d.tags) n += span(t).second;
+    out.text("$ElementData\n1\n\"");
+    out.text(d.name);
+    out.text("\"\n1\n");
+    out.real(d.time);
+    out.text("\n3\n");
+    out.integer(d.time_step);
+    out.text("\n1\n");
+    out.uinteger(n);
+    out.nl();
+    for (std::size_t i = 0; i < d.tags.size(); ++i) {
+      const LineSpan s = span(d.tags[i]);
+      for (std::size_t k = 0; k < s.second; ++k) {
+        out.uinteger(s.first + k);
+        out.sp();
+        out.real(d.values[i]);
+        out.nl();
+      }
+    }
+    out.text("$EndElementData\n");
   }
 }
 
@@ -273,6 +328,7 @@ void write41(Emitter& out, const MshFile& f) {
   // an empty $Nodes header.
   if (!f.node_blocks.empty()) write_nodes41(out, f);
   if (!f.element_blocks.empty()) write_elements41(out, f);
+  write_element_data(out, f, [](std::size_t tag) { return LineSpan{tag, 1}; });
 }
 
 // The physical tags the elements of each entity are written with in msh 2.2: one line per
@@ -326,6 +382,9 @@ void write22(Emitter& out, const MshFile& f) {
   // own tags (for a file Gmsh wrote those are the same numbers); when some are, every line is
   // numbered as Gmsh does, since the repeats need tags of their own.
   std::size_t number = 0;
+  // With repeats the views must name the renumbered lines: where each element went is kept.
+  std::unordered_map<std::size_t, LineSpan> spans;
+  const bool keep_spans = repeats && !f.element_data.empty();
   out.text("$Elements\n");
   out.uinteger(lines);
   out.nl();
@@ -333,6 +392,7 @@ void write22(Emitter& out, const MshFile& f) {
     const MshElementBlock& b = f.element_blocks[bi];
     const std::size_t per = static_cast<std::size_t>(msh_nodes_per_element(b.type));
     for (std::size_t i = 0; i < b.tags.size(); ++i) {
+      if (keep_spans) spans[b.tags[i]] = {number + 1, phys[bi]->size()};
       for (int p : *phys[bi]) {
         out.uinteger(repeats ? ++number : b.tags[i]);
         out.sp();
@@ -350,6 +410,7 @@ void write22(Emitter& out, const MshFile& f) {
     }
   }
   out.text("$EndElements\n");
+  write_element_data(out, f, [&](std::size_t tag) { return keep_spans ? spans.at(tag) : LineSpan{tag, 1}; });
 }
 
 int checked_version(const MshWriteOptions& opt) {
@@ -379,6 +440,7 @@ std::string format_msh(const MshFile& file, const MshWriteOptions& opt) {
   for (const MshNodeBlock& b : file.node_blocks) estimate += b.tags.size() * 96 + b.uvw.size() * 25;
   for (const MshElementBlock& b : file.element_blocks)
     estimate += (b.tags.size() + b.nodes.size()) * 21 * (version == 2 ? 2 : 1);
+  for (const MshElementData& d : file.element_data) estimate += d.tags.size() * 48;
   text.reserve(estimate);
   advise_huge_pages(text.data(), text.capacity());
   Emitter out([&text](std::string_view s) { text.append(s); });
