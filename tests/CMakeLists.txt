@@ -31,6 +31,10 @@ add_executable(quadlasso_integration_tests
   integration/test_coarsen.cpp
   integration/test_size_field.cpp
   integration/test_restore.cpp
+  integration/workflow_support.cpp
+  integration/test_workflows.cpp
+  integration/test_quality_view.cpp
+  integration/test_terminal.cpp
 )
 target_include_directories(quadlasso_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_integration_tests PRIVATE quadlasso quadlasso_gmsh Gmsh::gmsh GTest::gtest_main)
@@ -40,3 +44,10 @@ target_compile_definitions(quadlasso_integration_tests PRIVATE
 add_dependencies(quadlasso_integration_tests quadlasso_cli)
 quadlasso_warnings(quadlasso_integration_tests)
 gtest_discover_tests(quadlasso_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# A library user: install into a fresh prefix, build tests/consumer against it, coarsen in memory.
+add_test(NAME consumer.install_and_build
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DCONFIG=$<CONFIG>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(consumer.install_and_build PROPERTIES TIMEOUT 600)
