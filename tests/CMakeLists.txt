@@ -27,9 +27,12 @@ add_executable(quadlasso_integration_tests
   integration/support.cpp
   integration/test_models.cpp
   integration/test_cli_errors.cpp
+  integration/test_size_field.cpp
+  integration/reliability_support.cpp
+  integration/test_bad_input.cpp
+  integration/test_faults.cpp
   integration/invariants.cpp
   integration/test_coarsen.cpp
-  integration/test_size_field.cpp
   integration/test_restore.cpp
   integration/workflow_support.cpp
   integration/test_workflows.cpp
