@@ -583,7 +583,10 @@ std::string render_svg(const std::vector<SvgPanel>& panels, const SvgOptions& op
     const PanelData& d = data[i];
     const double cx = margin + static_cast<double>(i) * (cell + margin);
     out += fmt::format("<g id=\"panel{}\">\n", i);
-    text(out, cx, margin + 14, panel_title(d, opt.color), 13, "start", " font-weight=\"bold\"");
+    // The title fits its panel: a bold sans-serif glyph is about 0.62 em wide on average.
+    const std::string title = panel_title(d, opt.color);
+    const double title_size = std::min(13.0, cell / (0.62 * static_cast<double>(std::max<std::size_t>(title.size(), 1))));
+    text(out, cx, margin + 14, title, std::round(title_size * 10) / 10, "start", " font-weight=\"bold\"");
     const Placement at{cx + (cell - d.width() * scale) / 2, top + (drawing_h - d.height() * scale) / 2, scale};
     draw_mesh(out, d, at, opt.color, surface_index);
     if (opt.histogram) draw_histogram(out, d, cx, top + drawing_h + histogram_gap, cell, max_bin);
