@@ -24,5 +24,8 @@ endif()
 if(QUADLASSO_BUILD_BENCH)
   add_subdirectory(tests/bench)
 endif()
+if(QUADLASSO_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
 
 include(cmake/QuadlassoInstall.cmake)
