@@ -451,6 +451,56 @@ TEST(Selection, BudgetKeepsTheResultFeasible) {
   }
 }
 
+TEST(Selection, WorkBudgetKeepsTheResultFeasible) {
+  const SelectionProblem p = structured_problem(300, 200, 11);
+  const Selection full = select_lassos(p);
+  ASSERT_TRUE(full.optimal);
+  std::size_t nodes_before = 0;
+  for (const std::size_t work : {std::size_t{0}, std::size_t{100}, std::size_t{10'000}, std::size_t{1'000'000}}) {
+    SelectionOptions opt;
+    opt.max_work = work;
+    const Selection s = select_lassos(p, opt);
+    EXPECT_TRUE(feasible(p, s)) << "work " << work;
+    // More work never explores fewer nodes; a search stopped early is never better than the optimum.
+    EXPECT_GE(s.nodes_explored, nodes_before) << "work " << work;
+    nodes_before = s.nodes_explored;
+    if (!s.optimal) {
+      EXPECT_TRUE(!s.reaches_goal || full.reaches_goal);
+      if (s.reaches_goal) {
+        EXPECT_LE(s.min_quality, full.min_quality);
+      }
+    } else {
+      EXPECT_TRUE(same_value(s, full)) << "work " << work;
+    }
+  }
+  // A large dense problem, where the work budget is what stops the search: fewer nodes for less
+  // work, and the result still feasible.
+  std::mt19937 rng(7);
+  SelectionProblem d;
+  std::uniform_int_distribution<std::size_t> size(1, 40);
+  std::uniform_real_distribution<double> quality(0.3, 1.0);
+  for (int i = 0; i < 2000; ++i) d.candidates.push_back({size(rng), quality(rng)});
+  std::uniform_int_distribution<int> any(0, 1999);
+  for (int k = 0; k < 12'000; ++k) {
+    const int a = any(rng), b = any(rng);
+    if (a != b) d.conflicts.emplace_back(a, b);
+  }
+  d.goal = 8000;
+  d.tolerance = 800;
+  std::size_t last = 0;
+  for (const std::size_t work : {std::size_t{1000}, std::size_t{100'000}, std::size_t{500'000}}) {
+    SelectionOptions opt;
+    opt.max_nodes = 20'000;
+    opt.max_work = work;
+    const Selection s = select_lassos(d, opt);
+    EXPECT_TRUE(feasible(d, s)) << "work " << work;
+    EXPECT_FALSE(s.optimal) << "work " << work;
+    EXPECT_GT(s.nodes_explored, last) << "work " << work;
+    EXPECT_LT(s.nodes_explored, 20'000U) << "work " << work;
+    last = s.nodes_explored;
+  }
+}
+
 TEST(Selection, Deterministic) {
   std::mt19937 rng(99);
   for (int t = 0; t < 50; ++t) {

@@ -33,11 +33,15 @@ namespace quadlasso {
 enum class CoarsenMethod { lasso, adaptive_chord };
 
 //! The search budget a pass gives branch and bound: enough to prove the optimum on the problems
-//! a pass usually makes (hundreds of candidates with sparse conflicts), bounded so that a dense
-//! problem settles for the best set found within a fraction of a second.
+//! a pass usually makes (hundreds of candidates with sparse conflicts), bounded so that a large
+//! problem (thousands of candidates in one conflict component) settles for the best set found
+//! within a fraction of a second.
 inline SelectionOptions small_selection_budget() {
   SelectionOptions s;
   s.max_nodes = 20'000;
+  // Measured on geo/far-field.geo's far field (2821 feasible candidates in one component): the
+  // same set at 5e5 as at 2e6 and at 20'000 nodes, in 0.35 s instead of 0.8 s and 6.1 s.
+  s.max_work = 500'000;
   return s;
 }
 

@@ -121,6 +121,9 @@ struct Graph {
 struct Budget {
   std::size_t nodes = 0;
   std::size_t max_nodes = 0;
+  std::size_t work = 0;      // lassos looked at by the nodes (a node costs about that much)
+  std::size_t max_work = 0;
+  bool spent() const { return nodes >= max_nodes || work >= max_work; }
   bool hit = false;
 };
 
@@ -207,12 +210,13 @@ class MaxIndependentSet {
   //! The set returned is always independent.
   Result solve(const std::vector<int>& verts, Weight need) {
     Result r;
-    if (budget_.nodes >= budget_.max_nodes) {
+    if (budget_.spent()) {
       budget_.hit = true;
       aborted = true;
       return r;
     }
     ++budget_.nodes;
+    budget_.work += verts.size();
 
     // Reductions. A lasso at least as heavy as all its conflicting lassos together, or as the
     // heaviest of them when they all conflict with each other, is in some optimum: trading the
@@ -419,7 +423,7 @@ class Search {
   // Returns true when the search must stop (answer found, maximum reached or budget spent).
   // Invariant: s < lo.
   bool dfs(std::size_t i, Weight s, Weight s_comp, std::size_t comp) {
-    if (budget_.nodes >= budget_.max_nodes) {
+    if (budget_.spent()) {
       budget_.hit = true;
       aborted = true;
       return true;
@@ -429,6 +433,7 @@ class Search {
     while (i < n && sc_.blocked[static_cast<std::size_t>(order[i])] != 0) ++i;
     if (i == n) return false;
     const std::size_t c = comp_of[i];
+    budget_.work += comp_end[c] - i;
     if (c != comp) s_comp = 0;
     const Weight need = lo - s;
     // What the rest can add: the remaining part of this component (clique cover, and never more
@@ -523,8 +528,9 @@ struct FindResult {
 
 class Solver {
  public:
-  Solver(Graph g, std::size_t max_nodes) : g_(std::move(g)), sc_(g_.w.size()), mwis_(g_, sc_, budget_) {
+  Solver(Graph g, std::size_t max_nodes, std::size_t max_work) : g_(std::move(g)), sc_(g_.w.size()), mwis_(g_, sc_, budget_) {
     budget_.max_nodes = max_nodes;
+    budget_.max_work = max_work;
   }
 
   const Graph& graph() const { return g_; }
@@ -954,7 +960,7 @@ Selection describe(const SelectionProblem& p, std::vector<int> chosen, Weight lo
 Selection select_lassos(const SelectionProblem& problem, const SelectionOptions& options) {
   check_conflicts(problem);
   const Limits lim = limits_of(problem);
-  Solver solver(build_graph(problem, lim.upper), options.max_nodes);
+  Solver solver(build_graph(problem, lim.upper), options.max_nodes, options.max_work);
   const Graph& g = solver.graph();
 
   // The distinct qualities, ascending: the thresholds tau to search over.

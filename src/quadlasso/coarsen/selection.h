@@ -20,6 +20,7 @@
 //!   - A conflict naming an index outside `candidates` throws std::invalid_argument.
 
 #include <cstddef>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -44,6 +45,10 @@ struct SelectionOptions {
   //! ones of 400 lassos with 4 conflicts each on average take about 10^4 (a few 10^5 at worst);
   //! denser ones can use the whole budget, which takes tens of seconds.
   std::size_t max_nodes = 2'000'000;
+  //! Work, over all sub-searches, before settling likewise: each search-tree node counts the
+  //! lassos it looks at (what remains of its part of the conflict graph), which is what a node
+  //! costs. Bounds the time on large dense problems, where one node may look at thousands.
+  std::size_t max_work = std::numeric_limits<std::size_t>::max();
 };
 
 struct Selection {
