@@ -473,6 +473,8 @@ SizeSample sample_sizes(const QuadMesh& m, const SizeFieldOptions& field, double
   return s;
 }
 
+bool too_fine(const SizeSample& s, std::size_t i, double trigger) { return s.wanted[i] > 0 && s.wanted[i] >= trigger * s.own[i]; }
+
 // Connected parts (sharing a node) of the flagged quads; part id per quad, -1 outside.
 std::vector<int> components(const QuadMesh& m, const std::vector<std::uint8_t>& flags, int& count) {
   std::vector<int> part(m.quad_capacity(), -1);
@@ -507,6 +509,14 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+std::vector<std::uint8_t> too_fine_quads(const QuadMesh& m, const SizeFieldOptions& field) {
+  double seconds = 0;
+  const SizeSample s = sample_sizes(m, field, seconds);
+  std::vector<std::uint8_t> fine(m.quad_capacity(), 0);
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) fine[i] = too_fine(s, i, field.trigger);
+  return fine;
+}
+
 CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const CoarsenOptions& opt) {
   const auto t_start = Clock::now();
   QuadMesh& m = j.mesh();
@@ -519,8 +529,7 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
   // The parts as they are at the start, for the report.
   SizeSample s0 = sample_sizes(m, field, rep.seconds_size_field);
   std::vector<std::uint8_t> fine(m.quad_capacity(), 0);
-  for (std::size_t i = 0; i < m.quad_capacity(); ++i)
-    fine[i] = s0.wanted[i] > 0 && s0.wanted[i] >= field.trigger * s0.own[i];
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) fine[i] = too_fine(s0, i, field.trigger);
   int n_parts = 0;
   std::vector<int> part_of = components(m, fine, n_parts);
   rep.parts.resize(static_cast<std::size_t>(n_parts));
@@ -564,8 +573,7 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
     SizeSample s = pass == 1 ? s0 : sample_sizes(m, field, rep.seconds_size_field);
     fine.assign(m.quad_capacity(), 0);
     for (std::size_t i = 0; i < m.quad_capacity(); ++i)
-      fine[i] = (i >= fine_at_start.size() || fine_at_start[i]) && s.wanted[i] > 0 &&
-                s.wanted[i] >= field.trigger * s.own[i];
+      fine[i] = (i >= fine_at_start.size() || fine_at_start[i]) && too_fine(s, i, field.trigger);
     int n = 0;
     const std::vector<int> comp = components(m, fine, n);
     std::vector<Part> parts(static_cast<std::size_t>(n));

@@ -16,6 +16,7 @@
 //! number of its last passes, can be undone exactly.
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -118,6 +119,12 @@ struct SizeFieldOptions {
   SizeFunction size;
   double trigger = 1.5;  //!< a quad is too fine where the wanted size is at least this times its own
 };
+
+//! The quads a size field finds too fine (1 per quad index; 0 for deleted quads): the wanted size
+//! at the centroid is at least `trigger` times the quad's own size (the square root of its area).
+//! The rule coarsen_to_size applies, for pictures and reports of the region it will work on.
+//! Throws SpecError when the field gives a value that is not finite and positive.
+std::vector<std::uint8_t> too_fine_quads(const QuadMesh& m, const SizeFieldOptions& field);
 
 //! Coarsens where a size field says the mesh is finer than wanted. A quad's own size is the square
 //! root of its area; it is *too fine* where the wanted size at its centroid is at least `trigger`

@@ -76,14 +76,7 @@ constexpr int kSamples = 256;
 
 GmshGeometry::GmshGeometry(GmshSession& session, const std::string& geo_path) : path_(geo_path) {
   (void)session;  // its existence is the precondition: Gmsh is initialised and ours
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(geo_path, ec)) throw InputError(fmt::format("cannot read {}: no such file", geo_path), ExitCode::input_missing);
-  if (fs::is_directory(geo_path, ec)) throw InputError(fmt::format("cannot read {}: it is a folder", geo_path), ExitCode::input_missing);
-  {
-    std::ifstream probe(geo_path);
-    if (!probe) throw InputError(fmt::format("cannot read {}: {}", geo_path, std::strerror(errno)), ExitCode::input_missing);
-  }
+  require_readable_file(geo_path);
   if (has_extension(geo_path, {".msh", ".pos"}))
     throw InputError(fmt::format("--geo {}: give the .geo model the mesh was made from; a mesh or view has only discrete "
                                  "curves, on which Gmsh's geometry queries give wrong answers",

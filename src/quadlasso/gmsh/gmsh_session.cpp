@@ -3,7 +3,13 @@
 #include <gmsh.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <vector>
+
+#include <fmt/format.h>
 
 namespace quadlasso {
 
@@ -58,6 +64,15 @@ std::string GmshSession::last_message() {
   } catch (...) {
   }
   return {};
+}
+
+void require_readable_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(fmt::format("cannot read {}: no such file", path), ExitCode::input_missing);
+  if (fs::is_directory(path, ec)) throw InputError(fmt::format("cannot read {}: it is a folder", path), ExitCode::input_missing);
+  std::ifstream probe(path);
+  if (!probe) throw InputError(fmt::format("cannot read {}: {}", path, std::strerror(errno)), ExitCode::input_missing);
 }
 
 }  // namespace quadlasso

@@ -25,6 +25,11 @@ class GmshSession {
   void reset();
 };
 
+//! Gmsh's `open` and `merge` of a missing file are silent: the model files this layer reads are
+//! checked first. Throws InputError (input_missing) "cannot read PATH: ..." when `path` does not
+//! exist, is a folder or cannot be opened for reading.
+void require_readable_file(const std::string& path);
+
 //! Runs f(), turning Gmsh's thrown strings into GmshError("<what>: <message>").
 template <class F>
 auto gmsh_call(const std::string& what, F&& f) -> decltype(f()) {

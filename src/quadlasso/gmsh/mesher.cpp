@@ -1,4 +1,5 @@
 #include "quadlasso/gmsh/mesher.h"
+#include "quadlasso/gmsh/gmsh_session.h"
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -161,14 +162,7 @@ void stop_gmsh() noexcept {
 }
 
 MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult* result) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(geo_path, ec)) throw InputError(fmt::format("cannot read {}: no such file", geo_path), ExitCode::input_missing);
-  if (fs::is_directory(geo_path, ec)) throw InputError(fmt::format("cannot read {}: it is a folder", geo_path), ExitCode::input_missing);
-  {
-    std::ifstream probe(geo_path);
-    if (!probe) throw InputError(fmt::format("cannot read {}: {}", geo_path, std::strerror(errno)), ExitCode::input_missing);
-  }
+  require_readable_file(geo_path);
   if (!(opt.size_factor > 0) || !std::isfinite(opt.size_factor))
     throw InputError(fmt::format("--size-factor must be a positive number, not {}", opt.size_factor), ExitCode::usage);
 

@@ -397,22 +397,7 @@ void SizeField::evaluate_view(const std::vector<Vec3>& points, std::vector<doubl
 }
 
 std::vector<std::uint8_t> too_fine_quads(const QuadMesh& m, const SizeField& field, double trigger) {
-  std::vector<Vec3> pts;
-  std::vector<std::uint32_t> idx;
-  for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
-    const Quad q(static_cast<std::uint32_t>(i));
-    if (m.is_deleted(q)) continue;
-    pts.push_back(m.centroid(q));
-    idx.push_back(static_cast<std::uint32_t>(i));
-  }
-  std::vector<double> w;
-  field.evaluate(pts, w);
-  std::vector<std::uint8_t> flags(m.quad_capacity(), 0);
-  for (std::size_t k = 0; k < idx.size(); ++k) {
-    const Quad q(idx[k]);
-    flags[idx[k]] = w[k] >= trigger * std::sqrt(std::abs(m.area(q)));
-  }
-  return flags;
+  return too_fine_quads(m, SizeFieldOptions{field.function(), trigger});
 }
 
 }  // namespace quadlasso
