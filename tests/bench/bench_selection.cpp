@@ -1,6 +1,7 @@
 // Lasso selection (paper section 4.3) at the sizes met in practice: a region's concentric rings
 // plus small rings around single nodes, and random problems with sparse conflicts.
-// Counters: nodes = search-tree nodes per solve, optimal = share of solves proven optimal.
+// Counters: nodes = search-tree nodes per solve, optimal = share of solves proven optimal,
+// of_subsets = nodes / 2^n; against the exhaustive search on small problems: agree.
 
 #include <benchmark/benchmark.h>
 
@@ -76,18 +77,23 @@ SelectionProblem random_problem(std::mt19937& rng, std::size_t n, double degree)
   return p;
 }
 
+// Counters: nodes per solve, share of solves proven optimal, and nodes over the number of subsets
+// (2^n, n candidates) averaged over the solves: the share of the subsets the search explored.
 void run(benchmark::State& state, const std::vector<SelectionProblem>& problems) {
   std::size_t nodes = 0, optimal = 0, solves = 0;
+  double share = 0;
   for (auto _ : state) {
     const SelectionProblem& p = problems[solves % problems.size()];
     const Selection s = select_lassos(p);
     benchmark::DoNotOptimize(s.chosen.data());
     nodes += s.nodes_explored;
     optimal += s.optimal ? 1 : 0;
+    share += static_cast<double>(s.nodes_explored) / std::exp2(static_cast<double>(p.candidates.size()));
     ++solves;
   }
   state.counters["nodes"] = benchmark::Counter(static_cast<double>(nodes), benchmark::Counter::kAvgIterations);
   state.counters["optimal"] = benchmark::Counter(static_cast<double>(optimal), benchmark::Counter::kAvgIterations);
+  state.counters["of_subsets"] = benchmark::Counter(share, benchmark::Counter::kAvgIterations);
 }
 
 // 300 concentric + 200 small rings; the argument is the goal in percent of all rings' quads
@@ -113,9 +119,35 @@ void BM_RandomSparse(benchmark::State& state) {
   run(state, problems);
 }
 BENCHMARK(BM_RandomSparse)
-    ->ArgsProduct({{50, 100, 200, 400}, {20, 30}})
+    ->ArgsProduct({{25, 32, 50, 100, 200, 400}, {20, 30}})
     ->Args({400, 40})
     ->Unit(benchmark::kMillisecond);
+
+// Small random problems (n = range(0) candidates, conflict degree 2 or 3) against every subset:
+// `agree` is the share of solves whose value (reaches the goal; then minimum quality; then,
+// short of the goal, quads removed) equals the exhaustive optimum's. The exhaustive answers are
+// computed once, outside the timed loop.
+void BM_AgainstExhaustive(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  std::mt19937 rng(static_cast<std::uint32_t>(7000 + n));
+  std::vector<SelectionProblem> problems;
+  std::vector<Selection> best;
+  for (int k = 0; k < 32; ++k) {
+    problems.push_back(random_problem(rng, n, k % 2 == 0 ? 2.0 : 3.0));
+    best.push_back(select_lassos_exhaustive(problems.back()));
+  }
+  std::size_t solves = 0, agree = 0;
+  for (auto _ : state) {
+    const std::size_t i = solves % problems.size();
+    const Selection s = select_lassos(problems[i]);
+    benchmark::DoNotOptimize(s.chosen.data());
+    const Selection& e = best[i];
+    agree += s.reaches_goal == e.reaches_goal && s.min_quality == e.min_quality && (e.reaches_goal || s.removed == e.removed);
+    ++solves;
+  }
+  state.counters["agree"] = benchmark::Counter(static_cast<double>(agree), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_AgainstExhaustive)->Arg(8)->Arg(12)->Arg(16)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
