@@ -18,8 +18,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The root is never destroyed: a static's destructor is registered when its initialiser returns,
+// after the exit handler registered inside it, so it would run first and the handler read freed memory.
 const std::string& scratch_root() {
-  static const std::string root = [] {
+  static const std::string& root = *new std::string([] {
     std::string pattern = (fs::temp_directory_path() / "quadlasso-tests-XXXXXX").string();
     std::vector<char> buf(pattern.begin(), pattern.end());
     buf.push_back('\0');
@@ -30,7 +32,7 @@ const std::string& scratch_root() {
       if (!std::getenv("QUADLASSO_KEEP_TEST_FILES")) fs::remove_all(scratch_root(), ec);
     });
     return r;
-  }();
+  }());
   return root;
 }
 

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "quadlasso/core/errors.h"
+#include "quadlasso/io/msh_convert.h"
 #include "quadlasso/io/msh_model.h"
 #include "quadlasso/io/msh_reader.h"
 #include "quadlasso/io/msh_writer.h"
@@ -997,6 +998,28 @@ TEST(MshFuzz, HostileButValidFilesStayLinear) {
   EXPECT_EQ(g.node_count(), static_cast<std::size_t>(kCount));
   expect_same(parse_msh(format_msh(g), "again.msh"), g);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
+}
+
+TEST(MshConvert, ElementsSplitOverBlocksOfOneEntityAreWrittenOnce) {
+  // A file may split one entity's elements of one type over several blocks (found by fuzzing:
+  // each block was written with all of the entity's elements, so every tag twice). Here the
+  // curve's two lines and the point element are each split over two blocks.
+  std::string text = kSmall41;
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("3 5 1 20\n0 2 15 1\n20 3\n1 1 1 2\n1 1 2\n2 2 3\n",
+          "5 6 1 21\n0 2 15 1\n20 3\n1 1 1 1\n1 1 2\n0 2 15 1\n21 3\n1 1 1 1\n2 2 3\n");
+  const MshDocument doc = to_document(parse_msh(text, "split.msh"), "split.msh");
+  const std::string once = format_document(doc);
+  const MshFile back = parse_msh(once, "written.msh");  // threw "element tag 1 is used twice"
+  EXPECT_EQ(back.element_count(), 6u);
+  ASSERT_EQ(back.element_blocks.size(), 3u);
+  EXPECT_EQ(back.element_blocks[0].tags, (std::vector<std::size_t>{20, 21}));
+  EXPECT_EQ(back.element_blocks[1].tags, (std::vector<std::size_t>{1, 2}));
+  EXPECT_EQ(format_document(to_document(back, "written.msh")), once);
 }
 
 }  // namespace

@@ -109,8 +109,14 @@ MshDocument to_document(MshFile file, const std::string& source) {
   }
   // Elements.
   std::size_t max_element = 0;
+  // A file may split the elements of one type on one entity over several blocks. The document
+  // keeps one entry per (dim, entity, type), where it first appears, and one verbatim block per
+  // key: to_msh writes each key's elements once, as one block.
+  std::map<std::array<int, 3>, std::size_t> verbatim_of;
   for (MshElementBlock& b : file.element_blocks) {
-    doc.block_order.push_back({b.dim, b.tag, b.type});
+    const std::array<int, 3> key{b.dim, b.tag, b.type};
+    const auto [verbatim, first] = verbatim_of.emplace(key, doc.verbatim_blocks.size());
+    if (first) doc.block_order.push_back(key);
     const int per = msh_nodes_per_element(b.type);
     for (std::size_t t : b.tags) max_element = std::max(max_element, t);
     if (b.type == msh_quad) {
@@ -124,7 +130,13 @@ MshDocument to_document(MshFile file, const std::string& source) {
         m.add_line(index.get(b.nodes[2 * i]), index.get(b.nodes[2 * i + 1]), b.tag, b.tags[i]);
     } else {
       (void)per;
-      doc.verbatim_blocks.push_back(std::move(b));
+      if (first) {
+        doc.verbatim_blocks.push_back(std::move(b));
+      } else {
+        MshElementBlock& v = doc.verbatim_blocks[verbatim->second];
+        v.tags.insert(v.tags.end(), b.tags.begin(), b.tags.end());
+        v.nodes.insert(v.nodes.end(), b.nodes.begin(), b.nodes.end());
+      }
     }
   }
   m.raw_set_high_water(max_tag, max_element);
