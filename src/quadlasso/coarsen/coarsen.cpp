@@ -313,12 +313,17 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   for (auto& [r, group] : clusters) {
     bool alive = true;
     for (const LassoPlan* p : group) alive = alive && lasso_alive(m, p->lasso);
+    // Each lasso was tried alone; pulled together (and after other clusters of this pass) they
+    // may leave worse quads than any trial did: a pull whose result falls below min_quality is
+    // undone like a refused one.
     if (alive && group.size() > 1) {
+      const std::size_t mark = j.mark();
       const PullOutcome out = pull_lassos(j, group, geometry, pull_opt);
-      if (out.ok) {
+      if (out.ok && out.min_quality >= opt.min_quality) {
         account(out, group.size());
         continue;
       }
+      if (out.ok) j.undo_to(mark);
     }
     // One by one: a single lasso, or a cluster whose joint pull was refused.
     for (const LassoPlan* p : group) {
@@ -326,8 +331,10 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         ++pr.refused;
         continue;
       }
+      const std::size_t mark = j.mark();
       const PullOutcome out = pull_lasso(j, *p, geometry, pull_opt);
-      if (!out.ok) {
+      if (!out.ok || out.min_quality < opt.min_quality) {
+        if (out.ok) j.undo_to(mark);
         ++pr.refused;
         continue;
       }
