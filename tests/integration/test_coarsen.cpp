@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -141,6 +143,24 @@ TEST(LassoMethod, ImpossibleGoalGivesTheBestResultAndAWarning) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("goal was not met"), std::string::npos) << r.err;
   EXPECT_TRUE(exists(dir + "/out.msh"));
+}
+
+TEST(LassoMethod, EverythingTooFineKeepsTheQualityFloorOnAPavedDisk) {
+  // Every quad too fine, pass after pass: many lassos are pulled together, which can leave worse
+  // quads than any of them alone did. The floor holds for the joint result (it once fell to 0.05).
+  const std::string in = meshed("disk.geo");
+  const std::string dir = scratch_dir("floor");
+  const RunResult r = run_cli({"coarsen", in, "-o", dir + "/out.msh", "--size-field", "100", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const MshDocument before = read_document(in), after = read_document(dir + "/out.msh");
+  EXPECT_LT(after.mesh.n_quads(), before.mesh.n_quads() / 4);
+  EXPECT_GE(summarize_quality(after.mesh).min_scaled_jacobian, 0.3);
+  InvariantOptions opt;
+  opt.area_tolerance = 1e-9;
+  std::set<std::size_t> all;
+  for (std::size_t i = 0; i < before.mesh.quad_capacity(); ++i) all.insert(before.mesh.tag(Quad(static_cast<std::uint32_t>(i))));
+  const InvariantReport inv = check_invariants(before, after, all, opt);
+  EXPECT_TRUE(inv.ok()) << inv.text();
 }
 
 TEST(LassoMethod, EmptyRegionIsRefused) {
