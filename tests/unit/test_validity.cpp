@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "quadlasso/core/quality.h"
 #include "quadlasso/core/validity.h"
 #include "unit/mesh_builders.h"
 
@@ -30,6 +31,19 @@ TEST(Validity, InvertedQuadIsNamed) {
   EXPECT_FALSE(r.ok());
   EXPECT_TRUE(has(r, Problem::Kind::inverted_quad, g.mesh.tag(g.quad(1, 1))));
   EXPECT_NE(r.first_line().find("inverted quad"), std::string::npos);
+}
+
+TEST(Validity, GeometryBeyondTheRangeOfDoublesIsDegenerate) {
+  // Found by fuzzing: a node at z = 1e308 makes the quad's area and the surface normal NaN;
+  // every comparison with NaN is false, so the quad passed as valid, and the quality summary
+  // converted a non-finite value to int (undefined behaviour).
+  auto g = make_grid(2, 1, {}, false, /*finalize=*/false);
+  g.mesh.raw_set_position(g.node(1, 1), Vec3(1, 1, 1e308));
+  const auto build = g.mesh.finalize();
+  const ValidityReport r = check_validity(g.mesh, build);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(has(r, Problem::Kind::degenerate_quad)) << r.to_text();
+  EXPECT_EQ(summarize_quality(g.mesh).quads, 2u);
 }
 
 TEST(Validity, DuplicatedQuad) {

@@ -121,7 +121,9 @@ QualitySummary summarize_quality(const QuadMesh& m) {
     s.max_angle_deg = std::max(s.max_angle_deg, qq.max_angle_deg);
     s.max_aspect_ratio = std::max(s.max_aspect_ratio, qq.aspect_ratio);
     s.area += qq.area;
-    const int bin = std::clamp(static_cast<int>(std::floor(qq.scaled_jacobian * 10.0)), 0, 9);
+    // Clamped as a double: a scaled Jacobian that is not finite must not reach the conversion.
+    const double tenths = std::floor(qq.scaled_jacobian * 10.0);
+    const int bin = !(tenths > 0.0) ? 0 : tenths >= 9.0 ? 9 : static_cast<int>(tenths);
     ++s.sj_histogram[static_cast<std::size_t>(bin)];
   }
   if (s.quads == 0) {

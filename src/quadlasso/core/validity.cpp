@@ -1,6 +1,7 @@
 #include "quadlasso/core/validity.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <unordered_map>
 
@@ -112,13 +113,16 @@ ValidityReport check_validity(const QuadMesh& m, const std::vector<BuildProblem>
     int worst_corner = 0;
     for (int k = 0; k < 4; ++k) {
       const double sj = corner_scaled_jacobian(p, n, k);
-      if (sj < worst) {
+      if (sj < worst || std::isnan(sj)) {  // NaN: geometry beyond the range of doubles
         worst = sj;
         worst_corner = k;
       }
     }
-    if (worst <= 0.0) {
-      if (std::abs(m.area(q)) <= 0.0)
+    if (!(worst > 0.0)) {
+      if (std::isnan(m.area(q)) || std::isnan(worst))
+        out.add({Problem::Kind::degenerate_quad, {m.tag(q)}, {},
+                 fmt::format("quad {} has no finite area (coordinates beyond the range of doubles)", m.tag(q))});
+      else if (std::abs(m.area(q)) <= 0.0)
         out.add({Problem::Kind::degenerate_quad, {m.tag(q)}, {}, fmt::format("quad {} has no area", m.tag(q))});
       else
         out.add({Problem::Kind::inverted_quad, {m.tag(q)}, {m.tag(c[worst_corner])},
