@@ -96,7 +96,7 @@ class Smoother {
 
  private:
   const Vec3& pos(const Ref& r) const { return r.slot >= 0 ? work_[static_cast<std::size_t>(r.slot)] : m_.position(r.node); }
-  FanQuality evaluate(const FreeNode& f, const Vec3& x) const;
+  FanQuality evaluate(const FreeNode& f, const Vec3& x, const FanQuality* rival = nullptr) const;
   bool constrain(const FreeNode& f, const Vec3& c, Vec3& x, double& u) const;
   void raw_candidates(const FreeNode& f, const Vec3& p, std::vector<Vec3>& out) const;
   double local_size(const FreeNode& f, const Vec3& p) const;
@@ -211,7 +211,11 @@ void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
   }
 }
 
-FanQuality Smoother::evaluate(const FreeNode& f, const Vec3& x) const {
+// The quality of the fan with the node at x. With a rival, it stops as soon as the position
+// cannot be better() than the rival (a quad below the rival's worst, or more inverted quads) and
+// returns a quality that is not better() than it: the search gets the same answer with fewer quads
+// measured.
+FanQuality Smoother::evaluate(const FreeNode& f, const Vec3& x, const FanQuality* rival) const {
   FanQuality fq;
   double sum = 0;
   for (const FanEntry& e : f.fan) {
@@ -222,6 +226,7 @@ FanQuality Smoother::evaluate(const FreeNode& f, const Vec3& x) const {
     fq.min = std::min(fq.min, sj);
     fq.inverted += sj <= 0.0;
     sum += sj;
+    if (rival != nullptr && (fq.min < rival->min || fq.inverted > rival->inverted)) return fq;
   }
   fq.mean = f.fan.empty() ? 0.0 : sum / static_cast<double>(f.fan.size());
   return fq;
@@ -383,7 +388,7 @@ bool Smoother::visit(std::size_t i) {
     Vec3 x;
     double u;
     if (!constrain(f, c, x, u)) continue;
-    const FanQuality q = evaluate(f, x);
+    const FanQuality q = evaluate(f, x, &bq);
     if (better(q, bq)) {
       bx = x;
       bu = u;
@@ -409,7 +414,7 @@ bool Smoother::visit(std::size_t i) {
       Vec3 x;
       double u;
       if (!constrain(f, t, x, u)) continue;
-      const FanQuality q = evaluate(f, x);
+      const FanQuality q = evaluate(f, x, &bq);
       if (better(q, bq)) {
         bx = x;
         bu = u;
