@@ -64,13 +64,16 @@ Edge edge_key(const std::pair<Node, Node>& e) {
 }
 
 // One candidate of the selection: a lasso, or a whole lattice of small rings pulled together.
+// Its shape is kept in sorted flat arrays (a pass holds up to a hundred thousand candidates):
+// per quad the edges through which its lassos enter and leave it, its quads, and its nodes.
 struct Candidate {
   std::vector<const LassoPlan*> plans;
   bool has_ops = false;
-  //! Per quad, the edges through which the candidate's lassos enter and leave it.
-  std::unordered_map<std::uint32_t, std::vector<Edge>> edges;
-  std::set<std::uint32_t> nodes;
-  PullOutcome trial;
+  std::vector<std::pair<std::uint32_t, Edge>> edges;  //!< (quad, edge), sorted
+  std::vector<std::uint32_t> quads;                   //!< the quads of `edges`, sorted, once each
+  std::vector<std::uint32_t> nodes;                   //!< corners of those quads, sorted, once each
+  std::size_t removed = 0;     //!< what its trial pull removed
+  double min_quality = 0;      //!< and the worst quality it left
   double shared = 0;  //!< half the quads it shares with partners it may be pulled with
   std::string origin;
 };
@@ -80,59 +83,118 @@ void add_shape(const QuadMesh& m, Candidate& c, const RungLasso& l) {
   for (std::size_t k = 0; k < n; ++k) {
     const auto in = k == 0 ? (l.closed ? l.rungs.back() : l.first_end) : l.rungs[k - 1];
     const auto out = (!l.closed && k + 1 == n) ? l.last_end : l.rungs[k];
-    auto& list = c.edges[l.quads[k].idx()];
-    list.push_back(edge_key(in));
-    list.push_back(edge_key(out));
-    for (int i = 0; i < 4; ++i) c.nodes.insert(m.corner(l.quads[k], i).idx());
+    const std::uint32_t q = l.quads[k].idx();
+    c.edges.emplace_back(q, edge_key(in));
+    c.edges.emplace_back(q, edge_key(out));
+    for (int i = 0; i < 4; ++i) c.nodes.push_back(m.corner(l.quads[k], i).idx());
   }
 }
+
+// After the last add_shape: sorts the arrays and derives the quads.
+void seal_shape(Candidate& c) {
+  std::sort(c.edges.begin(), c.edges.end());
+  std::sort(c.nodes.begin(), c.nodes.end());
+  c.nodes.erase(std::unique(c.nodes.begin(), c.nodes.end()), c.nodes.end());
+  c.nodes.shrink_to_fit();
+  c.quads.clear();
+  for (const auto& qe : c.edges)
+    if (c.quads.empty() || c.quads.back() != qe.first) c.quads.push_back(qe.first);
+  c.quads.shrink_to_fit();
+  c.edges.shrink_to_fit();
+}
+
+bool has_quad(const Candidate& c, std::uint32_t q) { return std::binary_search(c.quads.begin(), c.quads.end(), q); }
 
 // Section 4.3: lassos pulled in one pass must not run side by side (no quad of one shares an edge
 // with a quad of the other), and where they share quads they must cross, or meet at a corner quad
 // they turn in from opposite sides: in each shared quad all their edges are different. Lassos with
 // corner operations share no quad (the operations would change the shared quads).
-bool compatible(const QuadMesh& m, const Candidate& a, const Candidate& b, std::size_t& shared) {
+bool compatible(const QuadMesh& m, const Candidate& first, const Candidate& second, std::size_t& shared) {
   shared = 0;
-  for (const auto& [q, ea] : a.edges) {
-    auto it = b.edges.find(q);
-    if (it == b.edges.end()) continue;
+  // Both conditions are symmetric in the two candidates: the smaller one is walked, and looked up
+  // in the larger one's sorted arrays.
+  const bool swap = second.quads.size() < first.quads.size();
+  const Candidate& a = swap ? second : first;
+  const Candidate& b = swap ? first : second;
+  const auto& ea = a.edges;
+  const auto& eb = b.edges;
+  for (std::size_t i = 0; i < ea.size();) {
+    const std::uint32_t q = ea[i].first;
+    std::size_t i2 = i;
+    while (i2 < ea.size() && ea[i2].first == q) ++i2;
+    auto kb = std::lower_bound(eb.begin(), eb.end(), q, [](const auto& qe, std::uint32_t v) { return qe.first < v; });
+    if (kb == eb.end() || kb->first != q) {
+      i = i2;
+      continue;
+    }
     if (a.has_ops || b.has_ops) return false;
-    std::set<Edge> all(ea.begin(), ea.end());
-    all.insert(it->second.begin(), it->second.end());
-    if (all.size() != ea.size() + it->second.size()) return false;
+    const std::size_t k = static_cast<std::size_t>(kb - eb.begin());
+    std::size_t k2 = k;
+    while (k2 < eb.size() && eb[k2].first == q) ++k2;
+    // All edges different: no edge twice within either list (sorted: side by side) nor in both.
+    for (std::size_t x = i + 1; x < i2; ++x)
+      if (ea[x].second == ea[x - 1].second) return false;
+    for (std::size_t y = k + 1; y < k2; ++y)
+      if (eb[y].second == eb[y - 1].second) return false;
+    for (std::size_t x = i, y = k; x < i2 && y < k2;) {
+      if (ea[x].second == eb[y].second) return false;
+      if (ea[x].second < eb[y].second) ++x;
+      else ++y;
+    }
     ++shared;
+    i = i2;
   }
-  for (const auto& [q, ea] : a.edges) {
-    if (b.edges.count(q)) continue;
+  // Side by side: a quad of one only and a quad of the other only sharing an edge.
+  for (std::uint32_t q : a.quads) {
+    if (has_quad(b, q)) continue;
     for (int e = 0; e < 4; ++e) {
       const HalfEdge t = m.twin(half_edge(Quad(q), e));
       if (!t.is_valid()) continue;
       const std::uint32_t r = quad_of(t).idx();
-      if (b.edges.count(r) && !a.edges.count(r)) return false;
+      if (has_quad(b, r) && !has_quad(a, r)) return false;
     }
   }
   return true;
 }
 
 std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, std::vector<Candidate>& cands) {
-  std::unordered_map<std::uint32_t, std::vector<int>> at;
+  // (node, candidate) for every node of every candidate, sorted: candidates that share a node sit
+  // side by side, in increasing order.
+  std::vector<std::pair<std::uint32_t, int>> at;
+  std::size_t total = 0;
+  for (const Candidate& c : cands) total += c.nodes.size();
+  at.reserve(total);
   for (std::size_t i = 0; i < cands.size(); ++i)
-    for (std::uint32_t v : cands[i].nodes) at[v].push_back(static_cast<int>(i));
-  std::set<std::pair<int, int>> touching;
-  for (auto& [v, ids] : at)
-    for (std::size_t a = 0; a < ids.size(); ++a)
-      for (std::size_t b = a + 1; b < ids.size(); ++b) touching.insert(std::minmax(ids[a], ids[b]));
+    for (std::uint32_t v : cands[i].nodes) at.emplace_back(v, static_cast<int>(i));
+  std::sort(at.begin(), at.end());
+  // Where each candidate's own entries are.
+  std::vector<std::vector<std::size_t>> entries(cands.size());
+  for (std::size_t x = 0; x < at.size(); ++x) entries[static_cast<std::size_t>(at[x].second)].push_back(x);
+  // The touching pairs (a, b), a < b, in increasing order: the candidates after a's own entry in
+  // each of its nodes' runs, each once (stamped), sorted. Each pair is checked as it comes.
   std::vector<std::pair<int, int>> conflicts;
-  for (auto [a, b] : touching) {
-    Candidate& ca = cands[static_cast<std::size_t>(a)];
-    Candidate& cb = cands[static_cast<std::size_t>(b)];
-    std::size_t shared = 0;
-    if (!compatible(m, ca, cb, shared)) {
-      conflicts.emplace_back(a, b);
-      continue;
+  std::vector<int> stamp(cands.size(), -1), later;
+  for (std::size_t a = 0; a < cands.size(); ++a) {
+    later.clear();
+    for (std::size_t x : entries[a])
+      for (std::size_t y = x + 1; y < at.size() && at[y].first == at[x].first; ++y) {
+        const std::size_t b = static_cast<std::size_t>(at[y].second);
+        if (stamp[b] == static_cast<int>(a)) continue;
+        stamp[b] = static_cast<int>(a);
+        later.push_back(static_cast<int>(b));
+      }
+    std::sort(later.begin(), later.end());
+    Candidate& ca = cands[a];
+    for (int b : later) {
+      Candidate& cb = cands[static_cast<std::size_t>(b)];
+      std::size_t shared = 0;
+      if (!compatible(m, ca, cb, shared)) {
+        conflicts.emplace_back(static_cast<int>(a), b);
+        continue;
+      }
+      ca.shared += 0.5 * static_cast<double>(shared);
+      cb.shared += 0.5 * static_cast<double>(shared);
     }
-    ca.shared += 0.5 * static_cast<double>(shared);
-    cb.shared += 0.5 * static_cast<double>(shared);
   }
   return conflicts;
 }
@@ -225,7 +287,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         c.has_ops = !pp->ops.empty();
         c.origin = pp->lasso.origin;
         add_shape(m, c, pp->lasso);
-        c.trial = std::move(trial);
+        seal_shape(c);
+        c.removed = trial.removed;
+        c.min_quality = trial.min_quality;
         cands.push_back(std::move(c));
         if (pp->lasso.family >= 0 && pp->ops.empty()) families[pp->lasso.family].push_back(pp);
       }
@@ -243,7 +307,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       c.plans = members;
       c.origin = fmt::format("lattice of {} rings", members.size());
       for (const LassoPlan* p : members) add_shape(m, c, p->lasso);
-      c.trial = std::move(trial);
+      seal_shape(c);
+      c.removed = trial.removed;
+      c.min_quality = trial.min_quality;
       cands.push_back(std::move(c));
     }
     pr.feasible += cands.size() - first;
@@ -261,8 +327,8 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     sp.conflicts = conflicts_of(m, mine);
     for (const Candidate& c : mine) {
       // Quads shared with possible partners count half: the selection adds counts up.
-      const double est = static_cast<double>(c.trial.removed) - c.shared;
-      sp.candidates.push_back({static_cast<std::size_t>(std::max(1.0, std::round(est))), c.trial.min_quality});
+      const double est = static_cast<double>(c.removed) - c.shared;
+      sp.candidates.push_back({static_cast<std::size_t>(std::max(1.0, std::round(est))), c.min_quality});
     }
     const Selection sel = select_lassos(sp, opt.selection);
     pr.bb_nodes += sel.nodes_explored;
