@@ -54,6 +54,24 @@ TEST(Validity, DuplicatedQuad) {
   EXPECT_TRUE(has(r, Problem::Kind::duplicate_quad, 99));
 }
 
+TEST(Validity, EachDuplicateIsReportedAgainstTheFirstQuadOnTheSameNodes) {
+  // The first quad of the grid, twice more with its corners in other orders, and the second
+  // quad once more: three duplicates, in quad order, each naming the first quad on its nodes.
+  auto g = make_grid(2, 1, {}, false, /*finalize=*/false);
+  const Node a = g.node(0, 0), b = g.node(1, 0), c = g.node(1, 1), d = g.node(0, 1);
+  const std::size_t first = g.mesh.tag(g.quad(0, 0)), second = g.mesh.tag(g.quad(1, 0));
+  g.mesh.add_quad({c, d, a, b}, 1, 90);
+  g.mesh.add_quad({g.node(1, 0), g.node(2, 0), g.node(2, 1), g.node(1, 1)}, 1, 91);
+  g.mesh.add_quad({b, c, d, a}, 1, 92);
+  const auto build = g.mesh.finalize();
+  const ValidityReport r = check_validity(g.mesh, build);
+  std::vector<std::vector<std::size_t>> dups;
+  for (const Problem& p : r.problems)
+    if (p.kind == Problem::Kind::duplicate_quad) dups.push_back(p.element_tags);
+  const std::vector<std::vector<std::size_t>> want{{first, 90}, {second, 91}, {first, 92}};
+  EXPECT_EQ(dups, want) << r.to_text();
+}
+
 TEST(Validity, RepeatedNodeIsDegenerate) {
   auto g = make_grid(2, 1, {}, false, false);
   g.mesh.add_quad({g.node(0, 0), g.node(1, 0), g.node(1, 0), g.node(0, 1)}, 1, 77);

@@ -1,6 +1,8 @@
 #include "quadlasso/core/validity.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
 #include <map>
 #include <unordered_map>
@@ -91,8 +93,32 @@ ValidityReport check_validity(const QuadMesh& m, const std::vector<BuildProblem>
                            "are supported",
                            s, info.planarity_error)});
 
+  // Duplicates: the quads' sorted corner lists, sorted; a quad whose list an earlier quad has too
+  // is that quad's duplicate (reported below, in quad order). Quads repeating a node are left out.
+  std::vector<std::pair<std::array<std::uint32_t, 4>, std::uint32_t>> keys;
+  keys.reserve(m.n_quads());
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(q)) continue;
+    const auto c = m.corners(q);
+    std::array<std::uint32_t, 4> key{c[0].idx(), c[1].idx(), c[2].idx(), c[3].idx()};
+    std::sort(key.begin(), key.end());
+    if (key[0] == key[1] || key[1] == key[2] || key[2] == key[3]) continue;
+    keys.emplace_back(key, static_cast<std::uint32_t>(i));
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::uint32_t> duplicate_of(m.quad_capacity(), UINT32_MAX);
+  for (std::size_t g = 0; g < keys.size();) {
+    std::size_t e = g + 1;
+    while (e < keys.size() && keys[e].first == keys[g].first) {
+      duplicate_of[keys[e].second] = keys[g].second;
+      ++e;
+    }
+    g = e;
+  }
+  std::vector<std::pair<std::array<std::uint32_t, 4>, std::uint32_t>>().swap(keys);
+
   // Per quad: geometry against the surface normal, and duplicates.
-  std::unordered_map<std::string, std::size_t> seen;
   for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
     const Quad q(static_cast<std::uint32_t>(i));
     if (m.is_deleted(q)) continue;
@@ -128,13 +154,11 @@ ValidityReport check_validity(const QuadMesh& m, const std::vector<BuildProblem>
         out.add({Problem::Kind::inverted_quad, {m.tag(q)}, {m.tag(c[worst_corner])},
                  fmt::format("quad {} has signed Jacobian {:.3g} at node {}", m.tag(q), worst, m.tag(c[worst_corner]))});
     }
-    std::array<std::uint32_t, 4> key{c[0].idx(), c[1].idx(), c[2].idx(), c[3].idx()};
-    std::sort(key.begin(), key.end());
-    std::string k(reinterpret_cast<const char*>(key.data()), sizeof(key));
-    auto [it, fresh] = seen.emplace(k, m.tag(q));
-    if (!fresh)
-      out.add({Problem::Kind::duplicate_quad, {it->second, m.tag(q)}, {},
-               fmt::format("quads {} and {} have the same nodes", it->second, m.tag(q))});
+    if (duplicate_of[i] != UINT32_MAX) {
+      const std::size_t first = m.tag(Quad(duplicate_of[i]));
+      out.add({Problem::Kind::duplicate_quad, {first, m.tag(q)}, {},
+               fmt::format("quads {} and {} have the same nodes", first, m.tag(q))});
+    }
   }
 
   // Per node: one fan, and no interior doublets.
