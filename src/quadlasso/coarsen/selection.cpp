@@ -130,12 +130,15 @@ struct Budget {
 // Per-vertex and per-clique work arrays shared by all searches; `blocked` is zero between searches.
 struct Scratch {
   explicit Scratch(std::size_t n)
-      : blocked(n, 0), mark(n, 0), clique_of(n, 0), clique_size(n, 0), clique_count(n, 0), count_mark(n, 0) {}
+      : blocked(n, 0), mark(n, 0), clique_of(n, 0), clique_size(n, 0), clique_count(n, 0), count_mark(n, 0),
+        near_pick(n, 0) {}
   std::vector<int> blocked;  // number of chosen neighbours
   std::vector<std::uint64_t> mark;
   std::vector<std::size_t> clique_of, clique_size, clique_count;
   std::vector<std::uint64_t> count_mark;
   std::uint64_t stamp = 0;
+  std::vector<std::uint64_t> near_pick;  // improve(): == pick_stamp next to a vertex picked so far
+  std::uint64_t pick_stamp = 0;
 };
 
 //! Upper bound on the weight of an independent set among the unblocked vertices of `first..last`
@@ -696,14 +699,16 @@ class Solver {
             freed.push_back(u);
         if (freed.size() < 2) continue;
         std::sort(freed.begin(), freed.end(), heavier);
+        // The heaviest first, each unless next to one picked before (the graph is symmetric: the
+        // picked vertices stamp their neighbours).
         pick.clear();
+        const std::uint64_t ps = ++sc_.pick_stamp;
         Weight gain = 0;
         for (const int u : freed) {
-          const auto& au = g_.adj[static_cast<std::size_t>(u)];
-          if (std::any_of(pick.begin(), pick.end(), [&](int x) { return std::binary_search(au.begin(), au.end(), x); }))
-            continue;
+          if (sc_.near_pick[static_cast<std::size_t>(u)] == ps) continue;
           pick.push_back(u);
           gain += g_.w[static_cast<std::size_t>(u)];
+          for (const int x : g_.adj[static_cast<std::size_t>(u)]) sc_.near_pick[static_cast<std::size_t>(x)] = ps;
         }
         if (gain <= g_.w[vv]) continue;
         flip(vv, false);
