@@ -4,8 +4,9 @@
 find_package(benchmark REQUIRED)
 
 # Meshes for the benchmarks: structured grids built in code, frontal meshes of geo/ models.
-add_library(quadlasso_bench_meshes STATIC bench_meshes.cpp)
-target_include_directories(quadlasso_bench_meshes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The grids are the unit tests' builder (tests/unit/mesh_builders.h) scaled to the unit square.
+add_library(quadlasso_bench_meshes STATIC bench_meshes.cpp ../unit/mesh_builders.cpp)
+target_include_directories(quadlasso_bench_meshes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(quadlasso_bench_meshes PUBLIC quadlasso quadlasso_gmsh)
 target_compile_definitions(quadlasso_bench_meshes PRIVATE QUADLASSO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 quadlasso_warnings(quadlasso_bench_meshes)

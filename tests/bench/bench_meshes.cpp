@@ -6,43 +6,16 @@
 
 #include "quadlasso/gmsh/mesher.h"
 #include "quadlasso/io/msh_convert.h"
+#include "unit/mesh_builders.h"
 
 namespace quadlasso::bench {
 
 QuadMesh structured_square(int n) {
-  QuadMesh m;
-  const auto node = [n](int i, int j) { return Node(static_cast<std::uint32_t>(j * (n + 1) + i)); };
   const double h = 1.0 / n;
-  std::size_t tag = 1;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      NodeClass c;
-      const bool bottom = j == 0, top = j == n, left = i == 0, right = i == n;
-      if ((bottom || top) && (left || right)) {
-        c.dim = GeomDim::point;
-        c.entity = bottom ? (left ? 1 : 2) : (right ? 3 : 4);
-      } else if (bottom || top || left || right) {
-        c.dim = GeomDim::curve;
-        c.entity = bottom ? 1 : right ? 2 : top ? 3 : 4;
-      } else {
-        c.entity = 1;
-      }
-      m.add_node(Vec3(i * h, j * h, 0.0), tag++, c);
-    }
-  for (int p = 1; p <= 4; ++p) m.add_model_point(p);
-  m.set_curve_points(1, {1, 2});
-  m.set_curve_points(2, {2, 3});
-  m.set_curve_points(3, {3, 4});
-  m.set_curve_points(4, {4, 1});
-  std::size_t etag = 1;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) m.add_quad({node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1)}, 1, etag++);
-  for (int i = 0; i < n; ++i) m.add_line(node(i, 0), node(i + 1, 0), 1, etag++);
-  for (int j = 0; j < n; ++j) m.add_line(node(n, j), node(n, j + 1), 2, etag++);
-  for (int i = n; i > 0; --i) m.add_line(node(i, n), node(i - 1, n), 3, etag++);
-  for (int j = n; j > 0; --j) m.add_line(node(0, j), node(0, j - 1), 4, etag++);
-  m.finalize();
-  return m;
+  test::Frame unit;
+  unit.ex = Vec3(h, 0, 0);
+  unit.ey = Vec3(0, h, 0);
+  return std::move(test::make_grid(n, n, unit).mesh);
 }
 
 const QuadMesh& square(int n) {

@@ -21,6 +21,15 @@ std::string InvariantReport::text() const {
   return s;
 }
 
+std::set<std::size_t> all_quad_tags(const MshDocument& doc) {
+  std::set<std::size_t> all;
+  for (std::size_t i = 0; i < doc.mesh.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (!doc.mesh.is_deleted(q)) all.insert(doc.mesh.tag(q));
+  }
+  return all;
+}
+
 std::set<std::size_t> region_tags(const MshDocument& doc, const std::string& spec) {
   RegionContext ctx;
   for (const MshPhysicalName& p : doc.header.physical_names)

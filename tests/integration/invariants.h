@@ -30,6 +30,9 @@ struct InvariantOptions {
 InvariantReport check_invariants(const MshDocument& before, const MshDocument& after,
                                  const std::set<std::size_t>& region_tags, const InvariantOptions& opt = {});
 
+//! The Gmsh tags of every quad of a document (a run that may change any of them).
+std::set<std::size_t> all_quad_tags(const MshDocument& doc);
+
 //! The Gmsh tags of the quads a region specification selects in a document.
 std::set<std::size_t> region_tags(const MshDocument& doc, const std::string& spec);
 

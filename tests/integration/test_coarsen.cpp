@@ -157,9 +157,7 @@ TEST(LassoMethod, EverythingTooFineKeepsTheQualityFloorOnAPavedDisk) {
   EXPECT_GE(summarize_quality(after.mesh).min_scaled_jacobian, 0.3);
   InvariantOptions opt;
   opt.area_tolerance = 1e-9;
-  std::set<std::size_t> all;
-  for (std::size_t i = 0; i < before.mesh.quad_capacity(); ++i) all.insert(before.mesh.tag(Quad(static_cast<std::uint32_t>(i))));
-  const InvariantReport inv = check_invariants(before, after, all, opt);
+  const InvariantReport inv = check_invariants(before, after, all_quad_tags(before), opt);
   EXPECT_TRUE(inv.ok()) << inv.text();
 }
 
