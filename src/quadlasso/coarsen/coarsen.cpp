@@ -167,18 +167,16 @@ std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, std::vector<Can
   for (std::size_t i = 0; i < cands.size(); ++i)
     for (std::uint32_t v : cands[i].nodes) at.emplace_back(v, static_cast<int>(i));
   std::sort(at.begin(), at.end());
-  // Where each candidate's own entries are.
-  std::vector<std::vector<std::size_t>> entries(cands.size());
-  for (std::size_t x = 0; x < at.size(); ++x) entries[static_cast<std::size_t>(at[x].second)].push_back(x);
   // The touching pairs (a, b), a < b, in increasing order: the candidates after a's own entry in
   // each of its nodes' runs, each once (stamped), sorted. Each pair is checked as it comes.
   std::vector<std::pair<int, int>> conflicts;
   std::vector<int> stamp(cands.size(), -1), later;
   for (std::size_t a = 0; a < cands.size(); ++a) {
     later.clear();
-    for (std::size_t x : entries[a])
-      for (std::size_t y = x + 1; y < at.size() && at[y].first == at[x].first; ++y) {
-        const std::size_t b = static_cast<std::size_t>(at[y].second);
+    for (std::uint32_t v : cands[a].nodes)
+      for (auto y = std::upper_bound(at.begin(), at.end(), std::make_pair(v, static_cast<int>(a)));
+           y != at.end() && y->first == v; ++y) {
+        const std::size_t b = static_cast<std::size_t>(y->second);
         if (stamp[b] == static_cast<int>(a)) continue;
         stamp[b] = static_cast<int>(a);
         later.push_back(static_cast<int>(b));
