@@ -17,6 +17,9 @@
 namespace {
 
 extern "C" void on_signal(int sig) {
+  // Too late to stop once outputs are being renamed into place: the run finishes them and ends
+  // as if the signal had come after it.
+  if (quadlasso::outputs_committing()) return;
   // Only async-signal-safe calls here: stop a running Gmsh, remove temporaries, say why, leave.
   quadlasso::stop_gmsh();
   quadlasso::remove_all_temporaries();
@@ -30,6 +33,7 @@ extern "C" void on_signal(int sig) {
 void install_signal_handlers() {
   struct sigaction sa {};
   sa.sa_handler = on_signal;
+  sa.sa_flags = SA_RESTART;  // the handler may return (see above): system calls carry on
   sigemptyset(&sa.sa_mask);
   // One signal at a time: a second one while the handler cleans up waits (the handler exits).
   sigaddset(&sa.sa_mask, SIGINT);

@@ -27,6 +27,9 @@ constexpr std::size_t kPathMax = 4096;
 char g_paths[kSlots][kPathMax];
 bool g_is_folder[kSlots];
 std::atomic<bool> g_used[kSlots];
+// Set once an output starts being renamed into place (see outputs_committing()).
+std::atomic<bool> g_committing{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "read by signal handlers");
 
 int register_temporary(const std::string& path, bool folder) {
   if (path.size() >= kPathMax) return -1;
@@ -65,6 +68,8 @@ class SignalsHeld {
 };
 
 }  // namespace
+
+bool outputs_committing() noexcept { return g_committing.load(); }
 
 void remove_all_temporaries() noexcept {
   for (int i = 0; i < kSlots; ++i)
@@ -130,6 +135,7 @@ void AtomicFile::commit() {
   const int rc = std::fclose(file_);
   file_ = nullptr;
   if (rc != 0) throw OutputError(fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
+  g_committing.store(true);
   if (std::rename(temp_.c_str(), path_.c_str()) != 0)
     throw OutputError(fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
   committed_ = true;

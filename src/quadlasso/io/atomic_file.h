@@ -64,4 +64,10 @@ class TemporaryFolder {
 //! Removes every registered temporary (async-signal-safe: for signal handlers).
 void remove_all_temporaries() noexcept;
 
+//! Whether this process has begun renaming an output into place (async-signal-safe). From then
+//! on a command only finishes putting its outputs in place; a signal handler that stopped it
+//! there would leave one output without the others (a mesh without its log) while saying that
+//! nothing was written.
+bool outputs_committing() noexcept;
+
 }  // namespace quadlasso
