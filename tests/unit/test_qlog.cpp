@@ -220,6 +220,22 @@ TEST(QLog, CoarsenPassesOnAGrid) {
   ASSERT_GE(rep.passes.size(), 1u);
   std::vector<PassMark> marks;
   for (const PassReport& p : rep.passes) marks.push_back({p.journal_mark, p.removed, p.pulled, p.edge_swaps, p.face_opens, p.templates});
+  // Each pass's edit groups lie inside the pass, in journal order; a pass that removed quads has
+  // at least one group per pulled lasso cluster.
+  for (std::size_t p = 0; p < rep.passes.size(); ++p) {
+    const PassReport& pr = rep.passes[p];
+    const std::size_t end = p + 1 < rep.passes.size() ? rep.passes[p + 1].journal_mark : j.mark();
+    if (pr.removed > 0) {
+      EXPECT_FALSE(pr.group_marks.empty());
+    }
+    for (std::size_t k = 0; k < pr.group_marks.size(); ++k) {
+      EXPECT_GE(pr.group_marks[k], pr.journal_mark);
+      EXPECT_LT(pr.group_marks[k], end);
+      if (k > 0) {
+        EXPECT_GT(pr.group_marks[k], pr.group_marks[k - 1]);
+      }
+    }
+  }
   const std::string written = format_document(doc);
   const QLog log = parse_log(format_log(rec.finish(doc, j, marks, written, 4)), "x.qlog");
   EXPECT_EQ(restore_text(reread(written), log, std::nullopt, 0, "c.msh", "x.qlog").text, original);

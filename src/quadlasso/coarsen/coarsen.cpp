@@ -384,6 +384,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       const std::size_t mark = j.mark();
       const PullOutcome out = pull_lassos(j, group, geometry, pull_opt);
       if (out.ok && out.min_quality >= opt.min_quality) {
+        pr.group_marks.push_back(mark);
         account(out, group.size());
         continue;
       }
@@ -402,6 +403,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         ++pr.refused;
         continue;
       }
+      pr.group_marks.push_back(mark);
       account(out, 1);
     }
   }
@@ -429,7 +431,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       if (!m.is_deleted(v) && (v.idx() >= movable.size() || movable[v.idx()])) free.push_back(v);
     SmoothOptions so;
     so.iterations = opt.smooth_iterations;
+    const std::size_t mark = j.mark();
     if (!free.empty()) smooth_nodes(j, free, geometry, so);
+    if (j.mark() > mark) pr.group_marks.push_back(mark);
   }
   pr.seconds_smooth += since(t);
 }

@@ -80,6 +80,10 @@ struct PassReport {
   double min_quality_after = 0, mean_quality_after = 0;
   double seconds_candidates = 0, seconds_projection = 0, seconds_selection = 0, seconds_pull = 0, seconds_smooth = 0;
   std::size_t journal_mark = 0;  //!< journal position at the start of the pass
+  //! Journal positions where each kept edit group of the pass starts, in journal order: one pull
+  //! (a lasso or a cluster pulled together, with its corner operations and its own smoothing),
+  //! or a smoothing of the pass. A group ends where the next one (or the next pass) starts.
+  std::vector<std::size_t> group_marks;
 };
 
 //! One connected part of the too-fine region of a size field, as it was before coarsening.
