@@ -15,6 +15,7 @@ add_executable(quadlasso_unit_tests
   unit/test_smooth.cpp
   unit/test_svg.cpp
   unit/test_msh_io.cpp
+  unit/test_msh_views.cpp
   unit/test_qlog.cpp
 )
 target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -37,6 +38,7 @@ add_executable(quadlasso_integration_tests
   integration/workflow_support.cpp
   integration/test_workflows.cpp
   integration/test_quality_view.cpp
+  integration/test_views.cpp
   integration/test_terminal.cpp
 )
 target_include_directories(quadlasso_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -101,7 +101,7 @@ nlohmann::json to_json(const CoarsenReport& r, const std::string& in, const std:
 
 // The scaled Jacobian of every quad as an element-data view, in element-tag order: Gmsh lists it
 // under Post-processing and colours the mesh with it, so the result can be inspected in the GUI.
-MshElementData quality_view(const QuadMesh& m) {
+MshView quality_view(const QuadMesh& m) {
   std::vector<std::pair<std::size_t, double>> values;
   values.reserve(m.n_quads());
   for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
@@ -109,8 +109,11 @@ MshElementData quality_view(const QuadMesh& m) {
     if (!m.is_deleted(q)) values.emplace_back(m.tag(q), scaled_jacobian(m, q));
   }
   std::sort(values.begin(), values.end());
-  MshElementData view;
-  view.name = "scaled Jacobian";
+  MshView view;
+  view.kind = MshView::Kind::element_data;
+  view.string_tags = {"scaled Jacobian"};
+  view.real_tags = {0.0};
+  view.int_tags = {0, 1, static_cast<long long>(values.size())};
   for (const auto& [tag, sj] : values) {
     view.tags.push_back(tag);
     view.values.push_back(sj);
@@ -118,11 +121,14 @@ MshElementData quality_view(const QuadMesh& m) {
   return view;
 }
 
-// The output file: the document, with the quality view appended when asked for. The view is not
-// part of the mesh: a file read back skips it, so it changes no fingerprint of the log.
-MshFile output_file(const MshDocument& doc, bool with_quality_view) {
-  MshFile f = to_msh(doc);
-  if (with_quality_view) f.element_data.push_back(quality_view(doc.mesh));
+// The output file: the document, with the quality view appended when asked for. Views are not
+// part of the mesh the log's fingerprints see. The input's views that coarsening has made stale
+// are left out, each with a warning.
+MshFile output_file(const MshDocument& doc, bool with_quality_view, const GlobalOptions& global) {
+  std::vector<std::string> left_out;
+  MshFile f = to_msh(doc, &left_out);
+  for (const std::string& w : left_out) warn(global, fmt::format("{}: {}", doc.source, w));
+  if (with_quality_view) f.views.push_back(quality_view(doc.mesh));
   return f;
 }
 
@@ -130,11 +136,11 @@ MshFile output_file(const MshDocument& doc, bool with_quality_view) {
 // then the mesh is renamed into place and the log after it; if the log cannot be committed the
 // mesh is removed again, so a failed run never leaves a mesh without its log.
 void write_with_log(const CoarsenArgs& a, const MshDocument& doc, const Journal& journal, const LogRecorder& recorder,
-                    const CoarsenReport& rep, int version) {
+                    const CoarsenReport& rep, int version, const GlobalOptions& global) {
   std::vector<PassMark> marks;
   for (const PassReport& p : rep.passes)
     marks.push_back({p.journal_mark, p.removed, p.pulled, p.edge_swaps, p.face_opens, p.templates});
-  const std::string text = format_msh(output_file(doc, a.quality_view), MshWriteOptions{version});
+  const std::string text = format_msh(output_file(doc, a.quality_view, global), MshWriteOptions{version});
   const std::string log_text = format_log(recorder.finish(doc, journal, marks, text, version));
   AtomicFile mesh_file(a.out);
   AtomicFile log_file(a.log);
@@ -294,8 +300,8 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
       svg_file->write(render_svg({p0, p1}, so));
       svg_file->sync();
     }
-    if (recorder) write_with_log(*a, doc, journal, *recorder, rep, version);
-    else write_msh(a->out, output_file(doc, a->quality_view), MshWriteOptions{version});
+    if (recorder) write_with_log(*a, doc, journal, *recorder, rep, version, global);
+    else write_msh(a->out, output_file(doc, a->quality_view, global), MshWriteOptions{version});
     if (report_file) report_file->commit();
     if (svg_file) svg_file->commit();
     const QualitySummary q = summarize_quality(doc.mesh);

@@ -53,6 +53,7 @@ Command register_restore(CLI::App& app, const GlobalOptions& global) {
     std::optional<int> passes;
     if (a->passes != -1) passes = a->passes;
     const RestoreResult r = restore_text(doc, log, passes, version, a->in, a->log);
+    for (const std::string& w : r.warnings) warn(global, fmt::format("{}: {}", a->in, w));
     write_file_atomically(a->out, r.text);
     if (!global.quiet)
       fmt::print("{}: undid {} of {} pass{} ({} -> {} quads): {}\n", a->out, r.from_state - r.to_state, r.from_state,

@@ -1,6 +1,6 @@
 // `coarsen --quality-view`: the scaled Jacobian of every quad appended to the output as an
 // $ElementData view, which Gmsh reads and lists as a post-processing view. The writer's
-// $ElementData in both formats, its refusals, and the reader skipping it again.
+// $ElementData in both formats, its refusals, and the reader reading it again.
 
 #include <gmsh.h>
 #include <gtest/gtest.h>
@@ -57,11 +57,14 @@ MshFile one_quad_file() {
   quad.tags = {20};
   quad.nodes = {1, 2, 3, 4};
   f.element_blocks = {line, quad};
-  MshElementData view;
-  view.name = "scaled Jacobian";
+  MshView view;
+  view.kind = MshView::Kind::element_data;
+  view.string_tags = {"scaled Jacobian"};
+  view.real_tags = {0};
+  view.int_tags = {0, 1, 2};
   view.tags = {10, 20};
   view.values = {0.25, 0.75};
-  f.element_data = {view};
+  f.views = {view};
   return f;
 }
 
@@ -87,13 +90,12 @@ TEST(QualityView, WriterAppendsElementDataAfterTheElements) {
     const std::string text = format(f, version);
     EXPECT_EQ(tail_from(text, "$EndElements\n"),
               "$EndElements\n$ElementData\n1\n\"scaled Jacobian\"\n1\n0\n3\n0\n1\n2\n10 0.25\n20 0.75\n$EndElementData\n");
-    // Read back, the view is skipped and named as skipped; the mesh is the same.
+    // Read back, the view is read and written again the same.
     const MshFile back = parse_msh(text, "view.msh");
-    EXPECT_EQ(back.skipped_sections, std::vector<std::string>{"$ElementData"});
-    EXPECT_TRUE(back.element_data.empty());
-    MshFile plain = f;
-    plain.element_data.clear();
-    EXPECT_EQ(format(back, version), format(plain, version));
+    ASSERT_EQ(back.views.size(), 1u);
+    EXPECT_EQ(back.views[0].tags, f.views[0].tags);
+    EXPECT_EQ(back.views[0].values, f.views[0].values);
+    EXPECT_EQ(format(back, version), text);
   }
 }
 
@@ -120,20 +122,23 @@ TEST(QualityView, WriterRefusesAViewItCannotWriteFaithfully) {
     }
   };
   MshFile f = one_quad_file();
-  f.element_data[0].tags[1] = 99;
+  f.views[0].tags[1] = 99;
   expect_refused(f, "element 99, which the mesh does not have");
   f = one_quad_file();
-  f.element_data[0].values.pop_back();
-  expect_refused(f, "2 element tags but 1 values");
+  f.views[0].values.pop_back();
+  expect_refused(f, "2 entries needing 2 values but has 1");
   f = one_quad_file();
-  f.element_data[0].values[0] = std::numeric_limits<double>::quiet_NaN();
+  f.views[0].values[0] = std::numeric_limits<double>::quiet_NaN();
   expect_refused(f, "not a finite number");
   f = one_quad_file();
-  f.element_data[0].tags[1] = 10;
+  f.views[0].tags[1] = 10;
   expect_refused(f, "two values for element 10");
   f = one_quad_file();
-  f.element_data[0].name = "say \"hi\"";
+  f.views[0].string_tags[0] = "say \"hi\"";
   expect_refused(f, "double quote");
+  f = one_quad_file();
+  f.views[0].int_tags = {0, 1};
+  expect_refused(f, "2 integer tags");
 }
 
 // The real thing: a coarsened mesh with the view, opened by Gmsh (the library, as the GUI
@@ -187,7 +192,7 @@ TEST(QualityView, GmshReadsTheScaledJacobianOfEveryQuad) {
   }
 }
 
-TEST(QualityView, IsLeftOutOfTheMeshOnReadingSoTheLogStillRestores) {
+TEST(QualityView, IsNotPartOfTheLogAndLeftOutOfTheRestoredMesh) {
   const std::string dir = scratch_dir("quality-view-log");
   const std::string input = meshed("disk.geo");
   const std::string out = dir + "/c.msh", log = dir + "/c.qlog", plain = dir + "/plain.msh";
@@ -200,11 +205,14 @@ TEST(QualityView, IsLeftOutOfTheMeshOnReadingSoTheLogStillRestores) {
   // The same mesh, then the view.
   ASSERT_EQ(text.substr(0, without.size()), without);
   EXPECT_EQ(text.compare(without.size(), 13, "$ElementData\n"), 0);
-  EXPECT_EQ(read_msh(out).skipped_sections, std::vector<std::string>{"$ElementData"});
-  EXPECT_EQ(format_document(read_document(out)), without);
+  EXPECT_EQ(read_msh(out).views.size(), 1u);
+  EXPECT_EQ(format_document(read_document(out)), text);
+  EXPECT_EQ(format_document(read_document(out), 4, false), without);
 
+  // The view was made for the coarsened mesh: the restored one leaves it out, and says so.
   const std::string back = dir + "/back.msh";
-  r = run_cli({"restore", out, "--log", log, "-o", back, "-q"});
+  r = run_cli({"restore", out, "--log", log, "-o", back});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_text(back), read_text(input));
+  EXPECT_NE(r.err.find("view \"scaled Jacobian\" ($ElementData) is left out: its element"), std::string::npos) << r.err;
 }

@@ -157,7 +157,13 @@ void expect_same(const MshFile& a, const MshFile& b) {
     EXPECT_EQ(a.element_blocks[i].tags, b.element_blocks[i].tags);
     EXPECT_EQ(a.element_blocks[i].nodes, b.element_blocks[i].nodes);
   }
-  EXPECT_EQ(a.skipped_sections, b.skipped_sections);
+  ASSERT_EQ(a.raw_sections.size(), b.raw_sections.size());
+  for (std::size_t i = 0; i < a.raw_sections.size(); ++i) {
+    EXPECT_EQ(a.raw_sections[i].name, b.raw_sections[i].name);
+    EXPECT_EQ(a.raw_sections[i].view, b.raw_sections[i].view);
+    EXPECT_EQ(a.raw_sections[i].after, b.raw_sections[i].after);
+  }
+  EXPECT_EQ(a.views.size(), b.views.size());
 }
 
 MshWriteOptions as22() {
@@ -331,7 +337,8 @@ TEST(MshRead41, SmallFileExactContent) {
   EXPECT_EQ(quads.type, msh_quad);
   EXPECT_EQ(quads.tags, (std::vector<std::size_t>{10, 11}));
   EXPECT_EQ(quads.nodes, (std::vector<std::size_t>{1, 2, 5, 4, 2, 3, 6, 5}));
-  EXPECT_TRUE(f.skipped_sections.empty());
+  EXPECT_TRUE(f.raw_sections.empty());
+  EXPECT_TRUE(f.views.empty());
 }
 
 TEST(MshRead41, WindowsLineEndingsAndExtraSpacesReadTheSame) {
@@ -343,15 +350,24 @@ TEST(MshRead41, WindowsLineEndingsAndExtraSpacesReadTheSame) {
   expect_same(parse_msh(crlf, "crlf.msh"), parse_msh(kSmall41, "small.msh"));
 }
 
-TEST(MshRead41, OtherSectionsAreSkippedAndRecorded) {
+TEST(MshRead41, ViewsAreReadAndOtherSectionsKeptAsText) {
   const std::string text = std::string(kSmall41) +
                            "$NodeData\n1\n\"quality\"\n1\n0\n3\n0\n1\n1\n4 0.5\n$EndNodeData\n"  // 46..56
                            "$Comments\nfree text with $EndComment inside\n$EndComments\n"        // 57..59
                            "$SomethingNew\n1 2 3\n$EndSomethingNew\n";                           // 60..62
   const MshFile f = parse_msh(text, "mesh.msh");
-  EXPECT_EQ(f.skipped_sections, (std::vector<std::string>{"$NodeData", "$Comments", "$SomethingNew"}));
+  ASSERT_EQ(f.views.size(), 1u);
+  EXPECT_EQ(f.views[0].name(), "quality");
+  EXPECT_EQ(f.views[0].tags, std::vector<std::size_t>{4});
+  EXPECT_EQ(f.views[0].values, std::vector<double>{0.5});
+  ASSERT_EQ(f.raw_sections.size(), 2u);
+  EXPECT_EQ(f.raw_sections[0].name, "$Comments");
+  EXPECT_EQ(f.raw_sections[0].body, "\nfree text with $EndComment inside\n");
+  EXPECT_EQ(f.raw_sections[0].view, 1);
+  EXPECT_EQ(f.raw_sections[1].name, "$SomethingNew");
+  EXPECT_EQ(f.raw_sections[1].body, "\n1 2 3\n");
   EXPECT_EQ(f.element_count(), 5u);
-  // Line numbers stay right after skipped sections.
+  // Line numbers stay right after sections kept as text.
   expect_parse_error(text + "oops\n", 63, "expected a section header");
 }
 
@@ -743,7 +759,8 @@ TEST(MshErrors, HeaderAndVersion) {
   expect_parse_error(with_line(kSmall41, 2, "4.1 0"), 3, "expected a data size in $MeshFormat, found '$EndMeshFormat'");
   expect_parse_error(with_line(kSmall41, 3, "$EndMeshFormat 7"), 3,
                      "expected a section header such as $Nodes, found '7'");
-  expect_parse_error(std::string(kSmall41) + "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n", 46, "second $MeshFormat");
+  expect_parse_error(std::string(kSmall41) + "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n", 46,
+                     "the $MeshFormat here starts an appended part with no view after it");
 }
 
 TEST(MshErrors, BinaryFileIsRefusedWithAHint) {
@@ -766,7 +783,8 @@ TEST(MshErrors, Truncated) {
   expect_parse_error(first_lines(kGmsh22, 25), 25, "expected an element tag in $Elements, found the end of the file");
   expect_parse_error(std::string(kSmall41) + "$Comments\nno end\n", 46,
                      "the '$Comments' section has no '$EndComments'");
-  expect_parse_error(std::string(kSmall41) + "$NodeData\n1\n$EndNodeDat\n", 46, "has no '$EndNodeData'");
+  expect_parse_error(std::string(kSmall41) + "$Comments\n1\n$EndComment\n", 46, "has no '$EndComments'");
+  expect_parse_error(std::string(kSmall41) + "$NodeData\n1\n$EndNodeDat\n", 48, "expected a quoted string tag in $NodeData");
 }
 
 TEST(MshErrors, CountsThatDisagreeWithTheContent) {
@@ -899,8 +917,11 @@ TEST(MshFuzz, EveryTruncationParsesOrThrowsInputError) {
 TEST(MshFuzz, RandomByteChangesParseOrThrowInputError) {
   std::mt19937 rng(20240611);
   const char interesting[] = {'0', '1', '9', '-', '+', '.', 'e', '$', ' ', '\n', '"', '\0', '\xff', 'E', 'n'};
+  const std::string small = kSmall41;
   const std::string bases[] = {kSmall41, kGmsh22,
-                               std::string(kSmall41) + "$NodeData\n1\n\"q\"\n1\n0\n3\n0\n1\n1\n4 0.5\n$EndNodeData\n"};
+                               small + "$NodeData\n1\n\"q\"\n1\n0\n3\n0\n1\n1\n4 0.5\n$EndNodeData\n",
+                               // a view appended as Gmsh appends it, with the mesh again
+                               small + small + "$ElementNodeData\n1\n\"q\"\n1\n0\n3\n0\n1\n1\n10 4 1 2 3 4\n$EndElementNodeData\n"};
   int parsed = 0;
   for (const std::string& base : bases) {
     for (int iter = 0; iter < 4000; ++iter) {

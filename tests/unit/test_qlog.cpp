@@ -385,7 +385,6 @@ TEST(QLog, FormatOfAFrameRoundTrips) {
   d0.header.physical_names.push_back({1, 3, ""});
   d0.mesh = std::move(g.mesh);
   MshDocument doc = reread(format_document(d0));
-  doc.header.skipped_sections.push_back("$NodeData x");
   Journal j(doc.mesh);
   const LogRecorder rec(doc, j);
   const std::string written = format_document(doc, 2);
@@ -394,8 +393,6 @@ TEST(QLog, FormatOfAFrameRoundTrips) {
   ASSERT_EQ(back.frame.header.physical_names.size(), 2u);
   EXPECT_EQ(back.frame.header.physical_names[0].name, "my plate 100% \xc3\xa9");
   EXPECT_EQ(back.frame.header.physical_names[1].name, "");
-  ASSERT_EQ(back.frame.header.skipped_sections.size(), 1u);
-  EXPECT_EQ(back.frame.header.skipped_sections[0], "$NodeData x");
   EXPECT_EQ(back.output_format, 2);
   EXPECT_EQ(format_log(back), format_log(log));
 }

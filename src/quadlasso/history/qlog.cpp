@@ -15,6 +15,7 @@
 
 #include "quadlasso/core/errors.h"
 #include "quadlasso/io/msh_reader.h"
+#include "quadlasso/io/msh_writer.h"
 
 namespace quadlasso {
 
@@ -111,7 +112,7 @@ std::string sha256_hex(std::string_view bytes) {
   return s.hex();
 }
 
-std::string fingerprint(const MshDocument& doc) { return sha256_hex(format_document(doc, 4)); }
+std::string fingerprint(const MshDocument& doc) { return sha256_hex(format_document(doc, 4, false)); }
 
 // ================================================================================== states
 
@@ -672,11 +673,6 @@ std::string format_log(const QLog& log) {
     put_list(o, e.bounding);
     o += '\n';
   }
-  for (const std::string& s : f.header.skipped_sections) {
-    o += "skipped ";
-    put_name(o, s);
-    o += '\n';
-  }
   for (const auto& b : f.block_order) fmt::format_to(std::back_inserter(o), "block {} {} {}\n", b[0], b[1], b[2]);
   for (const auto& [dim, tag] : f.parametric_entities) fmt::format_to(std::back_inserter(o), "parametric {} {}\n", dim, tag);
   for (const auto& [curve, points] : f.curve_points) {
@@ -982,8 +978,9 @@ QLog parse_log(std::string_view text, const std::string& name) {
       e.bounding = p.list<int>(t[10]);
       f.header.entities.push_back(std::move(e));
     } else if (t[0] == "skipped") {
+      // Written by earlier versions, which skipped such sections; they are carried through now.
       p.expect(t, "skipped", 2);
-      f.header.skipped_sections.push_back(p.name(t[1]));
+      (void)p.name(t[1]);
     } else if (t[0] == "block") {
       p.expect(t, "block", 4);
       f.block_order.push_back({p.integer<int>(t[1], 0, 3), p.integer<int>(t[2]), p.integer<int>(t[3])});
@@ -1095,6 +1092,18 @@ QLog read_log(const std::string& path) {
 
 // ================================================================================== restoring
 
+namespace {
+
+// Views and raw sections are not in the log: the restored file carries the input's, and writing
+// leaves out the views whose mesh the restore has changed.
+void carry_pass_through(const MshDocument& from, MshDocument& to) {
+  to.views = from.views;
+  to.view_basis = from.view_basis;
+  to.raw_sections = from.raw_sections;
+}
+
+}  // namespace
+
 std::optional<int> log_state(const QLog& log, const std::string& fp) {
   const int n = static_cast<int>(log.passes.size());
   if (fp == log.undoes) return n;
@@ -1117,8 +1126,9 @@ RestoreResult restore_text(const MshDocument& doc, const QLog& log, std::optiona
     // A run that changed nothing: its log restores the mesh as it is (a cycling script need not
     // tell such runs apart).
     r.version = version != 0 ? version : log.frame.header.version_major == 2 ? 2 : 4;
-    const MshDocument same = document_of(log.frame, TagState(doc.mesh).build(log_name));
-    r.text = format_document(same, r.version);
+    MshDocument same = document_of(log.frame, TagState(doc.mesh).build(log_name));
+    carry_pass_through(doc, same);
+    r.text = format_msh(to_msh(same, &r.warnings), MshWriteOptions{r.version});
     r.fingerprint = log.restores;
     r.quads = same.mesh.n_quads();
     return r;
@@ -1134,21 +1144,21 @@ RestoreResult restore_text(const MshDocument& doc, const QLog& log, std::optiona
   for (int k = *state; k > *state - undo; --k) st.undo(log.passes[static_cast<std::size_t>(k - 1)], log_name, mesh_name);
   r.from_state = *state;
   r.to_state = *state - undo;
-  const MshDocument out = document_of(log.frame, st.build(log_name));
+  MshDocument out = document_of(log.frame, st.build(log_name));
+  carry_pass_through(doc, out);
   // Every tag in use lies at or below the high-water marks the run had then.
   const LogPass& first_undone = log.passes[static_cast<std::size_t>(r.to_state)];
   if (out.mesh.max_node_tag() > first_undone.node_tags_before || out.mesh.max_element_tag() > first_undone.element_tags_before)
     throw LogError(fmt::format("{} is inconsistent: the mesh before pass {} uses tags above the ones allocated then", log_name,
                                r.to_state + 1));
-  const std::string text4 = format_document(out, 4);
-  r.fingerprint = sha256_hex(text4);
+  r.fingerprint = fingerprint(out);
   r.quads = out.mesh.n_quads();
   const std::string& expected = log.passes[static_cast<std::size_t>(r.to_state)].before;
   if (r.fingerprint != expected)
     throw LogError(fmt::format("{} does not restore {} exactly: the mesh before pass {} has fingerprint {}, the result {}",
                                log_name, mesh_name, r.to_state + 1, expected.substr(0, 16), r.fingerprint.substr(0, 16)));
   r.version = version != 0 ? version : r.to_state == 0 ? (log.frame.header.version_major == 2 ? 2 : 4) : log.output_format;
-  r.text = r.version == 4 ? text4 : format_document(out, r.version);
+  r.text = format_msh(to_msh(out, &r.warnings), MshWriteOptions{r.version});
   return r;
 }
 

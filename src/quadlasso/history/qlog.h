@@ -16,7 +16,10 @@
 //! coarsened file may list entities the original did not (derived ones) or lose a block, and the
 //! restored file must be the original one all the same.
 //!
-//! Fingerprints: the SHA-256 of the msh 4.1 text `format_document` gives for a document. Reading
+//! Views and raw sections (msh_convert.h) are not part of the log: fingerprints leave them out,
+//! and `restore` writes the input's through, leaving out the views that do not fit the result.
+//!
+//! Fingerprints: the SHA-256 of the msh 4.1 text `format_document` gives for a document's mesh. Reading
 //! a file written by quadlasso and writing it again reproduces it, so a file's fingerprint and
 //! the fingerprint of the in-memory document that was written are the same. A log records the
 //! fingerprint of the mesh it undoes (the coarsened file as read back), of the mesh it restores
@@ -155,6 +158,8 @@ struct RestoreResult {
   int to_state = 0;      //!< passes the result has
   std::string fingerprint;  //!< of the result (the one the log recorded)
   std::size_t quads = 0;    //!< quads in the result
+  //! Views of the input left out of the result because they do not fit the restored mesh.
+  std::vector<std::string> warnings;
 };
 
 //! Undoes the last `passes` passes of the input document `doc` (all of them when nullopt).

@@ -68,12 +68,101 @@ void refuse_unsupported_elements(const MshFile& f, const std::string& source) {
   }
 }
 
+// What each view of the file is over: its nodes' coordinates or its elements' nodes.
+std::vector<MshViewBasis> bases_of(const MshFile& f) {
+  std::vector<MshViewBasis> out;
+  if (f.views.empty()) return out;
+  std::unordered_map<std::size_t, std::pair<const MshNodeBlock*, std::size_t>> node_at;
+  std::unordered_map<std::size_t, std::pair<const MshElementBlock*, std::size_t>> element_at;
+  bool nodes = false, elements = false;
+  for (const MshView& v : f.views) (v.kind == MshView::Kind::node_data ? nodes : elements) = true;
+  if (nodes)
+    for (const MshNodeBlock& b : f.node_blocks)
+      for (std::size_t i = 0; i < b.tags.size(); ++i) node_at.emplace(b.tags[i], std::make_pair(&b, i));
+  if (elements)
+    for (const MshElementBlock& b : f.element_blocks)
+      for (std::size_t i = 0; i < b.tags.size(); ++i) element_at.emplace(b.tags[i], std::make_pair(&b, i));
+  for (const MshView& v : f.views) {
+    MshViewBasis basis;
+    basis.known = true;
+    if (v.kind == MshView::Kind::node_data) {
+      basis.node_xyz.reserve(3 * v.tags.size());
+      for (std::size_t t : v.tags) {
+        const auto& [b, i] = node_at.at(t);  // the reader checked every tag
+        basis.node_xyz.insert(basis.node_xyz.end(), b->xyz.begin() + static_cast<std::ptrdiff_t>(3 * i),
+                              b->xyz.begin() + static_cast<std::ptrdiff_t>(3 * i + 3));
+      }
+    } else {
+      for (std::size_t t : v.tags) {
+        const auto& [b, i] = element_at.at(t);
+        const std::size_t per = static_cast<std::size_t>(msh_nodes_per_element(b->type));
+        basis.element_nodes.insert(basis.element_nodes.end(), b->nodes.begin() + static_cast<std::ptrdiff_t>(per * i),
+                                   b->nodes.begin() + static_cast<std::ptrdiff_t>(per * i + per));
+      }
+    }
+    out.push_back(std::move(basis));
+  }
+  return out;
+}
+
+// The nodes and elements of a file content by tag, to check views against.
+struct FileIndex {
+  std::unordered_map<std::size_t, const double*> xyz;
+  std::unordered_map<std::size_t, std::pair<const MshElementBlock*, std::size_t>> element;
+  explicit FileIndex(const MshFile& f) {
+    for (const MshNodeBlock& b : f.node_blocks)
+      for (std::size_t i = 0; i < b.tags.size(); ++i) xyz.emplace(b.tags[i], &b.xyz[3 * i]);
+    for (const MshElementBlock& b : f.element_blocks)
+      for (std::size_t i = 0; i < b.tags.size(); ++i) element.emplace(b.tags[i], std::make_pair(&b, i));
+  }
+};
+
+// Why view `v` cannot be written over the file content indexed by `f` (empty when it can).
+std::string view_mismatch(const FileIndex& f, const MshView& v, const MshViewBasis* basis) {
+  const std::string name = fmt::format("view \"{}\" ({})", v.name(), v.section());
+  if (v.kind == MshView::Kind::node_data) {
+    for (std::size_t i = 0; i < v.tags.size(); ++i) {
+      const auto it = f.xyz.find(v.tags[i]);
+      if (it == f.xyz.end()) return fmt::format("{} is left out: its node {} is no longer in the mesh", name, v.tags[i]);
+      if (basis && basis->known && basis->node_xyz.size() == 3 * v.tags.size() &&
+          !std::equal(it->second, it->second + 3, basis->node_xyz.begin() + static_cast<std::ptrdiff_t>(3 * i)))
+        return fmt::format("{} is left out: its node {} has moved", name, v.tags[i]);
+    }
+    return {};
+  }
+  const auto& at = f.element;
+  std::size_t offset = 0;
+  for (std::size_t i = 0; i < v.tags.size(); ++i) {
+    const auto it = at.find(v.tags[i]);
+    if (it == at.end()) return fmt::format("{} is left out: its element {} is no longer in the mesh", name, v.tags[i]);
+    const auto& [b, k] = it->second;
+    const std::size_t per = static_cast<std::size_t>(msh_nodes_per_element(b->type));
+    if (v.kind == MshView::Kind::element_node_data && i < v.nodes_per_element.size() &&
+        static_cast<std::size_t>(v.nodes_per_element[i]) != per)
+      return fmt::format("{} is left out: its element {} now has {} nodes", name, v.tags[i], per);
+    if (basis && basis->known) {
+      if (offset + per > basis->element_nodes.size() ||
+          !std::equal(b->nodes.begin() + static_cast<std::ptrdiff_t>(per * k),
+                      b->nodes.begin() + static_cast<std::ptrdiff_t>(per * k + per),
+                      basis->element_nodes.begin() + static_cast<std::ptrdiff_t>(offset)))
+        return fmt::format("{} is left out: its element {} has changed", name, v.tags[i]);
+    }
+    offset += per;
+  }
+  return {};
+}
+
 }  // namespace
 
 MshDocument to_document(MshFile file, const std::string& source) {
   refuse_unsupported_elements(file, source);
   MshDocument doc;
   doc.source = source;
+  doc.view_basis = bases_of(file);
+  doc.views = std::move(file.views);
+  doc.raw_sections = std::move(file.raw_sections);
+  file.views.clear();
+  file.raw_sections.clear();
   QuadMesh& m = doc.mesh;
   const bool unclassified = file.from_msh22();
 
@@ -205,11 +294,13 @@ MshDocument to_document(MshFile file, const std::string& source) {
   return doc;
 }
 
-MshFile to_msh(const MshDocument& doc) {
+MshFile to_msh(const MshDocument& doc, std::vector<std::string>* left_out, bool with_pass_through) {
   const QuadMesh& m = doc.mesh;
   MshFile f = doc.header;
   f.node_blocks.clear();
   f.element_blocks.clear();
+  f.views.clear();
+  f.raw_sections.clear();
   if (f.from_msh22()) {
     // Written as 4.1 the entities need their classification: the derived entities are used.
     f.version_major = 4;
@@ -316,15 +407,41 @@ MshFile to_msh(const MshDocument& doc) {
     }
     if (!b.tags.empty()) f.element_blocks.push_back(std::move(b));
   }
+  if (!with_pass_through) return f;
+  f.raw_sections = doc.raw_sections;
+  if (doc.views.empty()) return f;
+  // Views over a part of the mesh that has changed are left out; raw sections that came before
+  // one go before the next view written.
+  std::vector<int> new_index(doc.views.size() + 1, 0);
+  const FileIndex index(f);
+  for (std::size_t i = 0; i < doc.views.size(); ++i) {
+    new_index[i] = static_cast<int>(f.views.size());
+    const MshViewBasis* basis = i < doc.view_basis.size() ? &doc.view_basis[i] : nullptr;
+    const std::string why = view_mismatch(index, doc.views[i], basis);
+    if (why.empty()) {
+      f.views.push_back(doc.views[i]);
+    } else if (left_out) {
+      left_out->push_back(why);
+    }
+  }
+  new_index[doc.views.size()] = static_cast<int>(f.views.size());
+  for (MshRawSection& r : f.raw_sections)
+    if (r.view >= 0) r.view = new_index[std::min<std::size_t>(static_cast<std::size_t>(r.view), doc.views.size())];
   return f;
+}
+
+std::vector<std::string> views_left_out(const MshDocument& doc) {
+  std::vector<std::string> why;
+  if (!doc.views.empty()) to_msh(doc, &why);
+  return why;
 }
 
 MshDocument read_document(const std::string& path) { return to_document(read_msh(path), path); }
 
-std::string format_document(const MshDocument& doc, int version_major) {
+std::string format_document(const MshDocument& doc, int version_major, bool with_pass_through) {
   MshWriteOptions opt;
   opt.version_major = version_major;
-  return format_msh(to_msh(doc), opt);
+  return format_msh(to_msh(doc, nullptr, with_pass_through), opt);
 }
 
 void write_document(const std::string& path, const MshDocument& doc, int version_major) {

@@ -111,6 +111,15 @@ std::string msh_element_name(int type) {
   return fmt::format("{}-node {}", t->nodes, shape_name(t->shape));
 }
 
+const char* MshView::section() const {
+  switch (kind) {
+    case Kind::node_data: return "$NodeData";
+    case Kind::element_data: return "$ElementData";
+    case Kind::element_node_data: return "$ElementNodeData";
+  }
+  return "$NodeData";
+}
+
 std::size_t MshFile::node_count() const {
   std::size_t n = 0;
   for (const MshNodeBlock& b : node_blocks) n += b.tags.size();

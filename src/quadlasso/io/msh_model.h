@@ -6,7 +6,7 @@
 //! QuadMesh and back. It keeps everything a round trip needs: entities with their bounding
 //! boxes, bounding entities and physical tags, physical names, node blocks per entity (with
 //! parametric coordinates when the file has them) and element blocks per entity and type, in
-//! file order.
+//! file order; post-processing views; and the sections it does not interpret, as text.
 
 #include <array>
 #include <cstddef>
@@ -66,15 +66,47 @@ struct MshElementBlock {
   std::vector<std::size_t> nodes;  //!< msh_nodes_per_element(type) per element
 };
 
-//! A post-processing view with one real value per element, written as an `$ElementData`
-//! section after `$Elements` so that Gmsh shows it over the mesh (e.g. a quality map). In msh
-//! 2.2 an element written once per physical group gets its value on each of its lines.
-struct MshElementData {
-  std::string name;                //!< the view's name (string tag); no double quote, no line break
-  double time = 0;                 //!< the real tag
-  int time_step = 0;               //!< the first integer tag
-  std::vector<std::size_t> tags;   //!< element tags, each an element of `element_blocks`
-  std::vector<double> values;      //!< one per tag (one component)
+//! One post-processing view section: $NodeData, $ElementData or $ElementNodeData.
+//!
+//! The layout is the same in msh 4.1 and 2.2: string tags, real tags, integer tags, then one line
+//! per node or element (`tag value...`; element-node data: `tag nodes-per-element value...`).
+//! A view of several time steps is one section per step, each its own MshView. In msh 2.2 an
+//! element written once per physical group has one line per copy in an element view; the reader
+//! keeps one entry (the copies must carry the same values) and the writer repeats it again.
+struct MshView {
+  enum class Kind { node_data, element_data, element_node_data };
+  Kind kind = Kind::node_data;
+  std::vector<std::string> string_tags;  //!< [0] is the view's name; none holds a double quote or line break
+  std::vector<double> real_tags;         //!< [0] is the time
+  //! [0] time step, [1] components, [2] entries, [3] partition (as in the file). The writer
+  //! writes them as they are, except [2], which it sets to the number of lines it writes.
+  std::vector<long long> int_tags;
+  int components = 1;
+  std::vector<std::size_t> tags;         //!< node or element tags, in file order
+  std::vector<int> nodes_per_element;    //!< element_node_data only: values per element = components * this
+  std::vector<double> values;            //!< all values, in file order
+  bool appended = false;                 //!< it followed a second $MeshFormat (written back the same way)
+  //! With `appended`: the mesh sections were repeated after that $MeshFormat, as Gmsh appends a
+  //! view with PostProcessing.SaveMesh = 1 (its default); the writer repeats the mesh it writes.
+  bool appended_mesh = false;
+
+  //! "$NodeData", "$ElementData" or "$ElementNodeData".
+  const char* section() const;
+  //! The view's name (its first string tag), or "" when it has none.
+  std::string name() const { return string_tags.empty() ? std::string() : string_tags.front(); }
+};
+
+//! A section quadlasso does not interpret ($InterpolationScheme, $Comments, a section of another
+//! program): kept as text and written back where it was, unchanged.
+struct MshRawSection {
+  std::string name;  //!< the header, e.g. "$Comments"
+  std::string body;  //!< every byte between the header and the `$End...` line, as in the file
+  //! Where it was. Among the mesh sections (before any view or appended $MeshFormat): `view` is
+  //! -1 and `after` names the section it followed ("$MeshFormat", "$Nodes", ...). Otherwise it
+  //! came before view number `view` (after that view's appended $MeshFormat and mesh), or after
+  //! the last view when `view` is the number of views.
+  int view = -1;
+  std::string after;
 };
 
 struct MshFile {
@@ -84,11 +116,10 @@ struct MshFile {
   std::vector<MshEntity> entities;  //!< points, then curves, surfaces, volumes, in file order
   std::vector<MshNodeBlock> node_blocks;
   std::vector<MshElementBlock> element_blocks;
-  //! Names of sections that were skipped because they are not mesh data (e.g. "$NodeData").
-  std::vector<std::string> skipped_sections;
-  //! Views the writer appends (the reader never fills this: it skips `$ElementData` and lists it
-  //! in `skipped_sections`).
-  std::vector<MshElementData> element_data;
+  //! Views, in file order.
+  std::vector<MshView> views;
+  //! Sections kept as text, in file order.
+  std::vector<MshRawSection> raw_sections;
 
   //! 2.2 files only: each element's physical tags as written (an element written once per
   //! group it belongs to is merged back into one element). Entities derived from elementary

@@ -371,6 +371,7 @@ class Parser {
 
   // ---- sections ----
   void parse_mesh_format();
+  void parse_appended_format();
   void parse_physical_names();
   void parse_entities41();
   void parse_nodes41();
@@ -378,7 +379,12 @@ class Parser {
   void parse_nodes22();
   void parse_elements22();
   void finish22();
-  void skip_section(std::string_view header);
+  void parse_view(std::string_view header);
+  void check_views();
+  void keep_raw_section(std::string_view header);
+  std::size_t find_end(std::string_view header, std::size_t start_line);
+  void compare_with_first(std::string_view header, std::size_t header_at);
+  std::string read_quoted(const char* what);
 
   std::string_view text_;
   const std::string& name_;
@@ -390,6 +396,21 @@ class Parser {
   MshFile file_;
   bool seen_names_ = false, seen_entities_ = false, seen_nodes_ = false, seen_elements_ = false;
   TagIndex nodes_{0};
+  //! Element tags, each to the index of its block in file_.element_blocks.
+  TagIndex elements_{0};
+  //! 2.2: the tag of an element line merged into the element of the line before it (an element
+  //! written once per physical group), to the element's tag.
+  std::unordered_map<std::uint64_t, std::uint64_t, SeededHash> copy_of_;
+
+  // The text of each section of the first mesh (header to end marker), to compare a mesh that is
+  // repeated after an appended $MeshFormat with it.
+  std::map<std::string, std::string_view> first_text_;
+  std::string last_section_ = "$MeshFormat";  // the last section of the first mesh read so far
+  bool after_mesh_ = false;         // a view or a second $MeshFormat has been read
+  bool pending_appended_ = false;   // a second $MeshFormat whose view has not come yet
+  bool pending_mesh_ = false;       // ... and the mesh was repeated after it
+  std::size_t appended_line_ = 0;   // the line of that $MeshFormat
+  std::set<std::string> repeated_;  // mesh sections repeated since it
 
   // 2.2: entities derived from elementary tags, keyed by (dim, tag) so they come out sorted.
   std::map<std::pair<int, int>, DerivedEntity> derived_;
@@ -410,11 +431,18 @@ MshFile Parser::parse() {
     section_.clear();
     const std::string_view h = next();
     if (h.empty()) break;
+    const std::size_t header_at = static_cast<std::size_t>(h.data() - text_.data());
     if (h[0] != '$') fail(fmt::format("expected a section header such as $Nodes, found {}", show(h)));
     if (h.size() > 256) fail(fmt::format("section name {} is too long", show(h)));
-    if (h == "$MeshFormat") fail("a second $MeshFormat section (only one is allowed)");
     if (h.substr(0, 4) == "$End") fail(fmt::format("{} without a matching section start", show(h)));
-    if (h == "$PhysicalNames") {
+    const bool mesh_section = h == "$PhysicalNames" || h == "$Nodes" || h == "$Elements" || (v41 && h == "$Entities");
+    if (h == "$MeshFormat") {
+      section_ = "$MeshFormat";
+      parse_appended_format();
+    } else if (mesh_section && pending_appended_) {
+      // Gmsh appends a view to a file with the whole mesh again before it.
+      compare_with_first(h, header_at);
+    } else if (h == "$PhysicalNames") {
       begin(h, seen_names_);
       parse_physical_names();
     } else if (h == "$Nodes") {
@@ -436,11 +464,21 @@ MshFile Parser::parse() {
       fail(
           "$ParametricNodes (msh 2.2 saved with Mesh.SaveParametric=1) is not supported; save as msh 4.1 "
           "(gmsh FILE -save -format msh41 -o OUT.msh) to keep parametric coordinates");
+    } else if (h == "$NodeData" || h == "$ElementData" || h == "$ElementNodeData") {
+      section_ = std::string(h);
+      parse_view(h);
     } else {
-      skip_section(h);
+      keep_raw_section(h);
+    }
+    if (mesh_section && !after_mesh_) {
+      first_text_[std::string(h)] = text_.substr(header_at, pos_ - header_at);
+      last_section_ = std::string(h);
     }
   }
+  if (pending_appended_)
+    fail_at(appended_line_, "the $MeshFormat here starts an appended part with no view after it (is the file truncated?)");
   if (!v41) finish22();
+  check_views();
   return std::move(file_);
 }
 
@@ -469,6 +507,285 @@ void Parser::parse_mesh_format() {
   expect_end();
 }
 
+// The text between double quotes, on the same line (physical names, string tags of views).
+std::string Parser::read_quoted(const char* what) {
+  while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
+  // Strings of views start on a line of their own.
+  while (pos_ < text_.size() && is_space(text_[pos_])) {
+    if (text_[pos_] == '\n') ++line_;
+    ++pos_;
+  }
+  tok_line_ = line_;
+  if (pos_ >= text_.size() || text_[pos_] != '"') {
+    const std::size_t save = pos_;
+    const std::string_view t = next();
+    pos_ = save;
+    fail_expected(what, t);
+  }
+  const std::size_t start = pos_ + 1;
+  std::size_t end = start;
+  while (end < text_.size() && text_[end] != '"' && text_[end] != '\n') ++end;
+  if (end >= text_.size() || text_[end] != '"') fail(fmt::format("{} has no closing double quote on its line", what));
+  pos_ = end + 1;
+  return std::string(text_.substr(start, end - start));
+}
+
+void Parser::parse_appended_format() {
+  // Gmsh writes a view appended to a mesh file after a $MeshFormat of its own.
+  const std::size_t at = tok_line_;
+  const int major = file_.version_major, minor = file_.version_minor;
+  parse_mesh_format();
+  if (file_.version_major != major || file_.version_minor != minor)
+    fail_at(at, fmt::format("a second $MeshFormat says version {}.{}, the first {}.{} (one file, one format)",
+                            file_.version_major, file_.version_minor, major, minor));
+  if (pending_appended_)
+    fail_at(appended_line_, "the $MeshFormat here starts an appended part with no view after it");
+  after_mesh_ = true;
+  pending_appended_ = true;
+  pending_mesh_ = false;
+  appended_line_ = at;
+  repeated_.clear();
+}
+
+std::size_t Parser::find_end(std::string_view header, std::size_t start_line) {
+  const std::string end = "$End" + std::string(header.substr(1));
+  std::size_t from = pos_;
+  for (;;) {
+    const std::size_t at = text_.find(end, from);
+    if (at == std::string_view::npos)
+      fail_at(start_line, fmt::format("the {} section has no {} (is the file truncated?)", show(header), show(end)));
+    const std::size_t after = at + end.size();
+    if ((at == 0 || is_space(text_[at - 1])) && (after == text_.size() || is_space(text_[after]))) return at;
+    from = at + 1;
+  }
+}
+
+// Coordinates of a mesh Gmsh writes again after an appended $MeshFormat: Gmsh prints 16
+// significant digits, which may differ from the shortest exact form in the last one.
+bool same_coordinate(double a, double b) { return a == b || std::abs(a - b) <= 1e-14 * std::max(std::abs(a), std::abs(b)); }
+
+void Parser::compare_with_first(std::string_view header, std::size_t header_at) {
+  (void)header_at;
+  const std::size_t start_line = tok_line_;
+  const std::string name(header);
+  if (!repeated_.insert(name).second) fail(fmt::format("a second {} section after the $MeshFormat at line {}", name, appended_line_));
+  if (!first_text_.count(name))
+    fail(fmt::format("the mesh repeated after the $MeshFormat at line {} has a {} section the first mesh has not "
+                     "(quadlasso reads one mesh a file)",
+                     appended_line_, name));
+  // The repeated section is read on its own and compared with the first one's content: Gmsh
+  // writes the same mesh with other spacing and number formatting.
+  Parser sub(text_, name_);
+  sub.pos_ = pos_;
+  sub.line_ = line_;
+  sub.tok_line_ = tok_line_;
+  sub.section_ = name;
+  sub.file_.version_major = file_.version_major;
+  sub.file_.version_minor = file_.version_minor;
+  const bool v41 = file_.version_major == 4;
+  const auto differs = [&](const std::string& what) {
+    fail_at(start_line, fmt::format("the {} section after the $MeshFormat at line {} differs from the first one ({}): what "
+                                    "follows belongs to another mesh (quadlasso reads one mesh a file)",
+                                    name, appended_line_, what));
+  };
+  if (name == "$PhysicalNames") {
+    sub.parse_physical_names();
+    const auto& a = file_.physical_names;
+    const auto& b = sub.file_.physical_names;
+    if (a.size() != b.size()) differs("another number of names");
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].dim != b[i].dim || a[i].tag != b[i].tag || a[i].name != b[i].name) differs("another physical name");
+  } else if (name == "$Entities") {
+    sub.parse_entities41();
+    const auto& a = file_.entities;
+    const auto& b = sub.file_.entities;
+    if (a.size() != b.size()) differs("another number of entities");
+    std::map<std::pair<int, int>, const MshEntity*> by_key;
+    for (const MshEntity& e : a) by_key[{e.dim, e.tag}] = &e;
+    for (const MshEntity& e : b) {
+      const auto it = by_key.find({e.dim, e.tag});
+      if (it == by_key.end()) differs(fmt::format("entity {} of dimension {}", e.tag, e.dim));
+      const MshEntity& f = *it->second;
+      bool same = f.physicals == e.physicals && f.bounding == e.bounding;
+      for (std::size_t k = 0; k < 6; ++k) same = same && same_coordinate(f.box[k], e.box[k]);
+      if (!same) differs(fmt::format("entity {} of dimension {}", e.tag, e.dim));
+    }
+  } else if (name == "$Nodes") {
+    v41 ? sub.parse_nodes41() : sub.parse_nodes22();
+    // Where the first mesh's node number i is: block starts.
+    std::vector<std::size_t> starts;
+    std::size_t total = 0;
+    for (const MshNodeBlock& b : file_.node_blocks) {
+      starts.push_back(total);
+      total += b.tags.size();
+    }
+    if (sub.file_.node_count() != total) differs("another number of nodes");
+    for (const MshNodeBlock& b : sub.file_.node_blocks) {
+      for (std::size_t i = 0; i < b.tags.size(); ++i) {
+        std::uint32_t idx = 0;
+        if (!nodes_.find(b.tags[i], idx)) differs(fmt::format("node {}", b.tags[i]));
+        const std::size_t bi = static_cast<std::size_t>(std::upper_bound(starts.begin(), starts.end(), idx) - starts.begin()) - 1;
+        const MshNodeBlock& a = file_.node_blocks[bi];
+        const std::size_t k = idx - starts[bi];
+        bool same = a.dim == b.dim && a.tag == b.tag && a.parametric == b.parametric;
+        for (std::size_t c = 0; c < 3 && same; ++c) same = same_coordinate(a.xyz[3 * k + c], b.xyz[3 * i + c]);
+        const std::size_t npar = a.parametric && a.dim > 0 ? static_cast<std::size_t>(a.dim) : 0;
+        for (std::size_t c = 0; c < npar && same; ++c) same = same_coordinate(a.uvw[npar * k + c], b.uvw[npar * i + c]);
+        if (!same) differs(fmt::format("node {}", b.tags[i]));
+      }
+    }
+  } else {  // $Elements
+    sub.seen_nodes_ = true;
+    sub.nodes_ = nodes_;
+    v41 ? sub.parse_elements41() : sub.parse_elements22();
+    if (sub.file_.element_count() != file_.element_count()) differs("another number of elements");
+    std::unordered_map<std::uint64_t, std::pair<std::uint32_t, std::size_t>, SeededHash> at;
+    at.reserve(file_.element_count());
+    for (std::size_t bi = 0; bi < file_.element_blocks.size(); ++bi) {
+      const MshElementBlock& a = file_.element_blocks[bi];
+      for (std::size_t i = 0; i < a.tags.size(); ++i) at.emplace(a.tags[i], std::make_pair(static_cast<std::uint32_t>(bi), i));
+    }
+    for (const MshElementBlock& b : sub.file_.element_blocks) {
+      const std::size_t per = static_cast<std::size_t>(msh_nodes_per_element(b.type));
+      for (std::size_t i = 0; i < b.tags.size(); ++i) {
+        const auto it = at.find(b.tags[i]);
+        if (it == at.end()) differs(fmt::format("element {}", b.tags[i]));
+        const MshElementBlock& a = file_.element_blocks[it->second.first];
+        const std::size_t k = it->second.second;
+        if (a.type != b.type || a.dim != b.dim || a.tag != b.tag ||
+            !std::equal(a.nodes.begin() + static_cast<std::ptrdiff_t>(per * k), a.nodes.begin() + static_cast<std::ptrdiff_t>(per * k + per),
+                        b.nodes.begin() + static_cast<std::ptrdiff_t>(per * i)))
+          differs(fmt::format("element {}", b.tags[i]));
+      }
+    }
+  }
+  pos_ = sub.pos_;
+  line_ = sub.line_;
+  tok_line_ = sub.tok_line_;
+  pending_mesh_ = true;
+}
+
+void Parser::parse_view(std::string_view header) {
+  MshView v;
+  v.kind = header == "$NodeData"      ? MshView::Kind::node_data
+           : header == "$ElementData" ? MshView::Kind::element_data
+                                      : MshView::Kind::element_node_data;
+  const std::size_t ns = read_count("the number of string tags", 1);
+  for (std::size_t i = 0; i < ns; ++i) v.string_tags.push_back(read_quoted("a quoted string tag"));
+  const std::size_t nr = read_count("the number of real tags", 1);
+  for (std::size_t i = 0; i < nr; ++i) v.real_tags.push_back(read_double("a real tag"));
+  const std::size_t ni = read_count("the number of integer tags", 1);
+  for (std::size_t i = 0; i < ni; ++i) {
+    const std::string_view t = next();
+    std::int64_t x = 0;
+    if (!parse_i64(t, x)) fail_expected("an integer tag", t);
+    v.int_tags.push_back(static_cast<long long>(x));
+  }
+  if (ni < 3)
+    fail(fmt::format("{} has {} integer tags; a view needs 3 (time step, number of components, number of entries)", section_,
+                     ni));
+  const long long components = v.int_tags[1], entries = v.int_tags[2];
+  const std::size_t left = text_.size() - pos_;
+  if (components < 1 || static_cast<unsigned long long>(components) > left / 2)
+    fail(fmt::format("{} has {} components per value, which is not a positive number this file can hold", section_, components));
+  if (entries < 0) fail(fmt::format("{} announces {} entries", section_, entries));
+  v.components = static_cast<int>(components);
+  const bool per_node = v.kind == MshView::Kind::element_node_data;
+  // An entry is a tag and `components` values (element-node data: and a node count), each a token.
+  const std::uint64_t tokens = static_cast<std::uint64_t>(components) + (per_node ? 2 : 1);
+  if (static_cast<unsigned long long>(entries) > left / (2 * tokens))
+    fail(fmt::format("{} announces {} entries, more than the remaining {} bytes of the file can hold", section_, entries, left));
+  const std::size_t n = static_cast<std::size_t>(entries);
+  v.tags.reserve(n);
+  if (per_node) v.nodes_per_element.reserve(n);
+  else v.values.reserve(n * static_cast<std::size_t>(components));
+  const char* what = v.kind == MshView::Kind::node_data ? "a node tag" : "an element tag";
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t tag = read_u64(what);
+    if (tag == 0) fail(fmt::format("{} 0 is not allowed in {} (tags start at 1)", what, section_));
+    v.tags.push_back(static_cast<std::size_t>(tag));
+    std::size_t count = v.components;
+    if (per_node) {
+      const int npe = read_int("the number of nodes of an element");
+      if (npe < 1 || static_cast<std::uint64_t>(npe) * static_cast<std::uint64_t>(components) > (text_.size() - pos_) / 2)
+        fail(fmt::format("element {} has {} nodes in {}, not a positive number this file can hold", tag, npe, section_));
+      v.nodes_per_element.push_back(npe);
+      count *= static_cast<std::size_t>(npe);
+    }
+    for (std::size_t k = 0; k < count; ++k) v.values.push_back(read_double("a value of a view"));
+  }
+  expect_end();
+  v.appended = pending_appended_;
+  v.appended_mesh = pending_mesh_;
+  pending_appended_ = pending_mesh_ = false;
+  after_mesh_ = true;
+  file_.views.push_back(std::move(v));
+}
+
+// Every view names nodes or elements of the mesh, each once; element-node data has as many nodes
+// per element as the element. In msh 2.2, an element's repeated lines (one per physical group)
+// carry the same values, and only the first one is kept.
+void Parser::check_views() {
+  for (std::size_t vi = 0; vi < file_.views.size(); ++vi) {
+    MshView& v = file_.views[vi];
+    const std::string name = fmt::format("view \"{}\" ({} number {})", v.name(), v.section(), vi + 1);
+    const bool node_view = v.kind == MshView::Kind::node_data;
+    const bool per_node = v.kind == MshView::Kind::element_node_data;
+    // Where each entry's values start.
+    std::vector<std::size_t> first(v.tags.size() + 1, 0);
+    for (std::size_t i = 0; i < v.tags.size(); ++i)
+      first[i + 1] = first[i] + static_cast<std::size_t>(v.components) *
+                                    (per_node ? static_cast<std::size_t>(v.nodes_per_element[i]) : 1);
+    TagIndex seen(dense_limit_for(v.tags.size()));
+    std::vector<std::uint8_t> drop(v.tags.size(), 0);
+    bool any_drop = false;
+    for (std::size_t i = 0; i < v.tags.size(); ++i) {
+      const std::uint64_t tag = v.tags[i];
+      std::uint32_t idx = 0;
+      if (node_view) {
+        if (!nodes_.find(tag, idx)) throw InputError(fmt::format("{}: {} has a value for node {}, which is not in $Nodes", name_, name, tag));
+      } else if (!elements_.find(tag, idx)) {
+        const auto copy = copy_of_.find(tag);
+        if (copy == copy_of_.end())
+          throw InputError(fmt::format("{}: {} has a value for element {}, which is not in $Elements", name_, name, tag));
+        // A repeated line of a 2.2 element: it must say what the element's own line says.
+        std::uint32_t at = 0;
+        if (!seen.find(copy->second, at) ||
+            !std::equal(v.values.begin() + static_cast<std::ptrdiff_t>(first[i]),
+                        v.values.begin() + static_cast<std::ptrdiff_t>(first[i + 1]),
+                        v.values.begin() + static_cast<std::ptrdiff_t>(first[at]),
+                        v.values.begin() + static_cast<std::ptrdiff_t>(first[at + 1])) ||
+            (per_node && v.nodes_per_element[i] != v.nodes_per_element[at]))
+          throw InputError(fmt::format("{}: {} gives element {} and its repeated line {} (msh 2.2, one line per physical "
+                                       "group) different values",
+                                       name_, name, copy->second, tag));
+        drop[i] = 1;
+        any_drop = true;
+        continue;
+      } else if (per_node) {
+        const int nodes = msh_nodes_per_element(file_.element_blocks[idx].type);
+        if (v.nodes_per_element[i] != nodes)
+          throw InputError(fmt::format("{}: {} gives element {} values at {} nodes, but it has {}", name_, name, tag,
+                                       v.nodes_per_element[i], nodes));
+      }
+      if (!seen.insert(tag, static_cast<std::uint32_t>(i)))
+        throw InputError(fmt::format("{}: {} has two values for {} {}", name_, name, node_view ? "node" : "element", tag));
+    }
+    if (!any_drop) continue;
+    std::size_t out = 0, out_value = 0;
+    for (std::size_t i = 0; i < v.tags.size(); ++i) {
+      if (drop[i]) continue;
+      v.tags[out] = v.tags[i];
+      if (per_node) v.nodes_per_element[out] = v.nodes_per_element[i];
+      for (std::size_t k = first[i]; k < first[i + 1]; ++k) v.values[out_value++] = v.values[k];
+      ++out;
+    }
+    v.tags.resize(out);
+    if (per_node) v.nodes_per_element.resize(out);
+    v.values.resize(out_value);
+  }
+}
+
 void Parser::parse_physical_names() {
   const std::size_t n = read_count("the number of physical names", 3);
   file_.physical_names.reserve(n);
@@ -477,21 +794,7 @@ void Parser::parse_physical_names() {
     p.dim = read_int("the dimension of a physical name");
     if (p.dim < 0 || p.dim > 3) fail(fmt::format("physical name dimension {} is not 0, 1, 2 or 3", p.dim));
     p.tag = read_int("a physical tag");
-    // The name is the text between double quotes, on the same line.
-    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t')) ++pos_;
-    tok_line_ = line_;
-    if (pos_ >= text_.size() || text_[pos_] != '"') {
-      const std::size_t save = pos_;
-      const std::string_view t = next();
-      pos_ = save;
-      fail_expected("a quoted physical name", t);
-    }
-    const std::size_t start = pos_ + 1;
-    std::size_t end = start;
-    while (end < text_.size() && text_[end] != '"' && text_[end] != '\n') ++end;
-    if (end >= text_.size() || text_[end] != '"') fail("the physical name has no closing double quote on its line");
-    p.name = std::string(text_.substr(start, end - start));
-    pos_ = end + 1;
+    p.name = read_quoted("a quoted physical name");
     file_.physical_names.push_back(std::move(p));
   }
   expect_end();
@@ -590,7 +893,8 @@ void Parser::parse_elements41() {
   const std::uint64_t min_tag = read_u64("the smallest element tag");
   const std::uint64_t max_tag = read_u64("the largest element tag");
   if (nelems > 0 && !seen_nodes_) fail_at(header_line, "$Elements comes before $Nodes");
-  TagIndex seen(std::min(max_tag + 1 > max_tag ? max_tag + 1 : max_tag, dense_limit_for(nelems)));
+  elements_ = TagIndex(std::min(max_tag + 1 > max_tag ? max_tag + 1 : max_tag, dense_limit_for(nelems)));
+  TagIndex& seen = elements_;
   if (nelems > 0) seen.reserve(max_tag + 1);
   file_.element_blocks.reserve(std::min<std::size_t>(nblocks, 1 << 16));
   std::size_t total = 0;
@@ -619,7 +923,8 @@ void Parser::parse_elements41() {
       if (tag < min_tag || tag > max_tag)
         fail(fmt::format("element tag {} is outside the range {}..{} given by the $Elements header", tag, min_tag,
                          max_tag));
-      if (!seen.insert(tag, 0)) fail(fmt::format("element tag {} is used twice", tag));
+      if (!seen.insert(tag, static_cast<std::uint32_t>(file_.element_blocks.size())))
+        fail(fmt::format("element tag {} is used twice", tag));
       blk.tags.push_back(static_cast<std::size_t>(tag));
       for (int k = 0; k < per; ++k) {
         const std::uint64_t v = read_u64("a node tag of an element");
@@ -663,7 +968,8 @@ void Parser::parse_elements22() {
   const std::size_t n = read_count("an element count", 4);
   const std::size_t header_line = tok_line_;
   if (n > 0 && !seen_nodes_) fail_at(header_line, "$Elements comes before $Nodes");
-  TagIndex seen(dense_limit_for(n));
+  elements_ = TagIndex(dense_limit_for(n));
+  TagIndex& seen = elements_;
   seen.reserve(n + 1);
 
   // Block sizes are not announced in 2.2, and a block may be interleaved with others. Elements
@@ -729,11 +1035,11 @@ void Parser::parse_elements22() {
         staged_nodes.resize(first_node);
         prev_physicals.insert(physical);
         last.entity->physicals.insert(physical);
+        if (tag != staged_tags.back()) copy_of_.emplace(tag, staged_tags.back());
         continue;
       }
     }
 
-    if (!seen.insert(tag, 0)) fail(fmt::format("element tag {} is used twice", tag));
     const std::uint64_t key = key_of(elementary, type);
     if (!have_last || key != last_key) {
       auto it = blocks.find(key);
@@ -752,6 +1058,7 @@ void Parser::parse_elements22() {
       last_key = key;
       have_last = true;
     }
+    if (!seen.insert(tag, last.block)) fail(fmt::format("element tag {} is used twice", tag));
     if (physical != 0) last.entity->physicals.insert(physical);
     prev_valid = true;
     prev_type = type;
@@ -809,26 +1116,23 @@ void Parser::finish22() {
   }
 }
 
-void Parser::skip_section(std::string_view header) {
+void Parser::keep_raw_section(std::string_view header) {
   const std::size_t start_line = tok_line_;
-  const std::string end = "$End" + std::string(header.substr(1));
-  std::size_t from = pos_;
-  for (;;) {
-    const std::size_t at = text_.find(end, from);
-    if (at == std::string_view::npos)
-      fail_at(start_line, fmt::format("the {} section has no {} (is the file truncated?)", show(header), show(end)));
-    const std::size_t after = at + end.size();
-    if ((at == 0 || is_space(text_[at - 1])) && (after == text_.size() || is_space(text_[after]))) {
-      line_ += static_cast<std::size_t>(std::count(text_.begin() + static_cast<std::ptrdiff_t>(pos_),
-                                                   text_.begin() + static_cast<std::ptrdiff_t>(after), '\n'));
-      pos_ = after;
-      break;
-    }
-    from = at + 1;
+  const std::size_t at = find_end(header, start_line);
+  const std::size_t after = at + 4 + header.size() - 1;
+  MshRawSection r;
+  r.name = std::string(header);
+  r.body = std::string(text_.substr(pos_, at - pos_));
+  if (after_mesh_) {
+    r.view = static_cast<int>(file_.views.size());
+  } else {
+    r.view = -1;
+    r.after = last_section_;
   }
-  std::string name(header);
-  if (std::find(file_.skipped_sections.begin(), file_.skipped_sections.end(), name) == file_.skipped_sections.end())
-    file_.skipped_sections.push_back(std::move(name));
+  line_ += static_cast<std::size_t>(std::count(text_.begin() + static_cast<std::ptrdiff_t>(pos_),
+                                               text_.begin() + static_cast<std::ptrdiff_t>(after), '\n'));
+  pos_ = after;
+  file_.raw_sections.push_back(std::move(r));
 }
 
 }  // namespace

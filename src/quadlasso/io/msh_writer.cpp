@@ -118,25 +118,59 @@ void validate(const MshFile& f, int version) {
     for (std::size_t t : b.tags)
       if (t == 0) refuse(version, fmt::format("element block {} has an element tag 0", i + 1));
   }
-  if (f.element_data.empty()) return;
-  std::unordered_set<std::size_t> elements;
-  for (const MshElementBlock& b : f.element_blocks) elements.insert(b.tags.begin(), b.tags.end());
-  for (const MshElementData& d : f.element_data) {
-    if (d.name.find_first_of("\"\n\r") != std::string::npos)
-      refuse(version, fmt::format("view name \"{}\" contains a double quote or a line break", d.name));
-    if (d.values.size() != d.tags.size())
-      refuse(version, fmt::format("view \"{}\" has {} element tags but {} values", d.name, d.tags.size(), d.values.size()));
-    if (!std::isfinite(d.time)) refuse(version, fmt::format("view \"{}\" has a time that is not a finite number", d.name));
+  for (const MshRawSection& r : f.raw_sections) {
+    const bool name_ok = r.name.size() > 1 && r.name[0] == '$' && r.name.compare(0, 4, "$End") != 0 &&
+                         r.name.find_first_of(" \t\r\n\v\f") == std::string::npos;
+    if (!name_ok) refuse(version, fmt::format("section name \"{}\" is not a $Name without spaces", r.name));
+    const std::string end = "$End" + r.name.substr(1);
+    auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; };
+    if (!r.body.empty() && (!space(r.body.front()) || !space(r.body.back())))
+      refuse(version, fmt::format("the text of section {} does not start and end with a space or line break", r.name));
+    for (std::size_t at = r.body.find(end); at != std::string::npos; at = r.body.find(end, at + 1)) {
+      const std::size_t after = at + end.size();
+      if ((at == 0 || space(r.body[at - 1])) && (after == r.body.size() || space(r.body[after])))
+        refuse(version, fmt::format("the text of section {} contains its own end marker {}", r.name, end));
+    }
+  }
+  if (f.views.empty()) return;
+  std::unordered_map<std::size_t, int> element_nodes;  // element tag -> nodes per element
+  for (const MshElementBlock& b : f.element_blocks)
+    for (std::size_t t : b.tags) element_nodes.emplace(t, msh_nodes_per_element(b.type));
+  std::unordered_set<std::size_t> nodes;
+  for (const MshNodeBlock& b : f.node_blocks) nodes.insert(b.tags.begin(), b.tags.end());
+  for (const MshView& d : f.views) {
+    const std::string name = fmt::format("view \"{}\"", d.name());
+    for (const std::string& t : d.string_tags)
+      if (t.find_first_of("\"\n\r") != std::string::npos)
+        refuse(version, fmt::format("view string tag \"{}\" contains a double quote or a line break", t));
+    for (double t : d.real_tags)
+      if (!std::isfinite(t)) refuse(version, fmt::format("{} has a real tag that is not a finite number", name));
+    if (d.int_tags.size() < 3)
+      refuse(version, fmt::format("{} has {} integer tags, not the 3 a view needs", name, d.int_tags.size()));
+    if (d.components < 1 || d.int_tags[1] != d.components)
+      refuse(version, fmt::format("{} has {} components but its second integer tag says {}", name, d.components, d.int_tags[1]));
+    const bool per_node = d.kind == MshView::Kind::element_node_data;
+    const bool node_view = d.kind == MshView::Kind::node_data;
+    if (per_node && d.nodes_per_element.size() != d.tags.size())
+      refuse(version, fmt::format("{} has {} elements but {} node counts", name, d.tags.size(), d.nodes_per_element.size()));
+    std::size_t values = 0;
+    for (std::size_t i = 0; i < d.tags.size(); ++i)
+      values += static_cast<std::size_t>(d.components) * (per_node ? static_cast<std::size_t>(std::max(d.nodes_per_element[i], 0)) : 1);
+    if (d.values.size() != values)
+      refuse(version, fmt::format("{} has {} entries needing {} values but has {}", name, d.tags.size(), values, d.values.size()));
     std::unordered_set<std::size_t> seen;
     for (std::size_t i = 0; i < d.tags.size(); ++i) {
-      if (!elements.count(d.tags[i]))
-        refuse(version, fmt::format("view \"{}\" has a value for element {}, which the mesh does not have", d.name, d.tags[i]));
-      if (!seen.insert(d.tags[i]).second)
-        refuse(version, fmt::format("view \"{}\" has two values for element {}", d.name, d.tags[i]));
-      // Gmsh would read "nan" or "inf" as a number of its own choosing, or stop reading.
-      if (!std::isfinite(d.values[i]))
-        refuse(version, fmt::format("view \"{}\" has a value for element {} that is not a finite number", d.name, d.tags[i]));
+      const char* what = node_view ? "node" : "element";
+      if (node_view ? !nodes.count(d.tags[i]) : !element_nodes.count(d.tags[i]))
+        refuse(version, fmt::format("{} has a value for {} {}, which the mesh does not have", name, what, d.tags[i]));
+      if (!seen.insert(d.tags[i]).second) refuse(version, fmt::format("{} has two values for {} {}", name, what, d.tags[i]));
+      if (per_node && d.nodes_per_element[i] != element_nodes.at(d.tags[i]))
+        refuse(version, fmt::format("{} gives element {} values at {} nodes, but it has {}", name, d.tags[i],
+                                    d.nodes_per_element[i], element_nodes.at(d.tags[i])));
     }
+    // Gmsh would read "nan" or "inf" as a number of its own choosing, or stop reading.
+    for (double x : d.values)
+      if (!std::isfinite(x)) refuse(version, fmt::format("{} has a value that is not a finite number", name));
   }
 }
 
@@ -144,38 +178,120 @@ void validate(const MshFile& f, int version) {
 // than one only in msh 2.2, for an element in several physical groups).
 using LineSpan = std::pair<std::size_t, std::size_t>;
 
-// The $ElementData sections, one per view, in the layout Gmsh writes: one string tag (the name),
-// one real tag (the time), three integer tags (time step, one component, number of values).
-void write_element_data(Emitter& out, const MshFile& f, const std::function<LineSpan(std::size_t)>& span) {
-  for (const MshElementData& d : f.element_data) {
-    std::size_t n = 0;
-    for (std::size_t t : d.tags) n += span(t).second;
-    out.text("$ElementData\n1\n\"");
-    out.text(d.name);
-    out.text("\"\n1\n");
-    out.real(d.time);
-    out.text("\n3\n");
-    out.integer(d.time_step);
-    out.text("\n1\n");
-    out.uinteger(n);
-    out.nl();
-    for (std::size_t i = 0; i < d.tags.size(); ++i) {
-      const LineSpan s = span(d.tags[i]);
-      for (std::size_t k = 0; k < s.second; ++k) {
-        out.uinteger(s.first + k);
-        out.sp();
-        out.real(d.values[i]);
-        out.nl();
-      }
-    }
-    out.text("$EndElementData\n");
+// One view section, in the layout Gmsh writes (the same in both formats).
+void write_view(Emitter& out, const MshView& d, const std::function<LineSpan(std::size_t)>& span) {
+  const bool per_node = d.kind == MshView::Kind::element_node_data;
+  std::size_t lines = 0;
+  for (std::size_t t : d.tags) lines += span(t).second;
+  out.text(d.section());
+  out.nl();
+  out.uinteger(d.string_tags.size());
+  out.nl();
+  for (const std::string& t : d.string_tags) {
+    out.text("\"");
+    out.text(t);
+    out.text("\"\n");
   }
+  out.uinteger(d.real_tags.size());
+  out.nl();
+  for (double t : d.real_tags) {
+    out.real(t);
+    out.nl();
+  }
+  out.uinteger(d.int_tags.size());
+  out.nl();
+  for (std::size_t i = 0; i < d.int_tags.size(); ++i) {
+    if (i == 2) out.uinteger(lines);
+    else out.integer(d.int_tags[i]);
+    out.nl();
+  }
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < d.tags.size(); ++i) {
+    const std::size_t count =
+        static_cast<std::size_t>(d.components) * (per_node ? static_cast<std::size_t>(d.nodes_per_element[i]) : 1);
+    const LineSpan s = span(d.tags[i]);
+    for (std::size_t k = 0; k < s.second; ++k) {
+      out.uinteger(s.first + k);
+      if (per_node) {
+        out.sp();
+        out.integer(d.nodes_per_element[i]);
+      }
+      for (std::size_t c = 0; c < count; ++c) {
+        out.sp();
+        out.real(d.values[at + c]);
+      }
+      out.nl();
+    }
+    at += count;
+  }
+  out.text("$End");
+  out.text(d.section() + 1);
+  out.nl();
 }
 
-void write_header(Emitter& out, const MshFile& f, std::string_view version) {
+void write_raw(Emitter& out, const MshRawSection& r) {
+  out.text(r.name);
+  out.text(r.body);
+  out.text("$End");
+  out.text(std::string_view(r.name).substr(1));
+  out.nl();
+}
+
+// Sections as they follow each other: the mesh's, each followed by the raw sections that came
+// after it; raw sections that followed a section no longer written come after the mesh. Then the
+// views, each with its appended $MeshFormat (and mesh) and the raw sections before it.
+struct Layout {
+  const MshFile& f;
+  std::string_view version;
+  std::function<void(Emitter&)> mesh;                    // the mesh sections after $MeshFormat
+  std::function<LineSpan(std::size_t)> element_span;     // element tag -> lines (msh 2.2 repeats)
+};
+
+void write_format(Emitter& out, std::string_view version) {
   out.text("$MeshFormat\n");
   out.text(version);
   out.text(" 0 8\n$EndMeshFormat\n");
+}
+
+void write_views(Emitter& out, const Layout& l) {
+  const MshFile& f = l.f;
+  const auto node_span = [](std::size_t tag) { return LineSpan{tag, 1}; };
+  for (std::size_t i = 0; i < f.views.size(); ++i) {
+    const MshView& v = f.views[i];
+    if (v.appended) {
+      write_format(out, l.version);
+      if (v.appended_mesh) l.mesh(out);
+    }
+    for (const MshRawSection& r : f.raw_sections)
+      if (r.view == static_cast<int>(i)) write_raw(out, r);
+    write_view(out, v, v.kind == MshView::Kind::node_data ? std::function<LineSpan(std::size_t)>(node_span) : l.element_span);
+  }
+  for (const MshRawSection& r : f.raw_sections)
+    if (r.view >= static_cast<int>(f.views.size())) write_raw(out, r);
+}
+
+//! Calls `section(name)` for each mesh section in order, writing after each the raw sections
+//! that followed it, and after the last the raw sections whose section is not written.
+class MeshSections {
+ public:
+  MeshSections(Emitter& out, const MshFile& f) : out_(out), f_(f) {}
+  void done(std::string_view name) {
+    written_.emplace_back(name);
+    for (const MshRawSection& r : f_.raw_sections)
+      if (r.view < 0 && r.after == name) write_raw(out_, r);
+  }
+  void finish() {
+    for (const MshRawSection& r : f_.raw_sections)
+      if (r.view < 0 && std::find(written_.begin(), written_.end(), r.after) == written_.end()) write_raw(out_, r);
+  }
+
+ private:
+  Emitter& out_;
+  const MshFile& f_;
+  std::vector<std::string> written_;
+};
+
+void write_physical_names(Emitter& out, const MshFile& f) {
   if (!f.physical_names.empty()) {
     out.text("$PhysicalNames\n");
     out.uinteger(f.physical_names.size());
@@ -321,14 +437,31 @@ void write_elements41(Emitter& out, const MshFile& f) {
   out.text("$EndElements\n");
 }
 
-void write41(Emitter& out, const MshFile& f) {
-  write_header(out, f, "4.1");
+// The mesh sections of msh 4.1 after $MeshFormat; `sections` (when given) places raw sections.
+void write_mesh41(Emitter& out, const MshFile& f, MeshSections* sections) {
+  auto done = [&](std::string_view name) {
+    if (sections) sections->done(name);
+  };
+  write_physical_names(out, f);
+  done("$PhysicalNames");
   write_entities41(out, f);
+  done("$Entities");
   // Like Gmsh, a file without mesh has no $Nodes and $Elements: Gmsh warns about the tag range of
   // an empty $Nodes header.
   if (!f.node_blocks.empty()) write_nodes41(out, f);
+  done("$Nodes");
   if (!f.element_blocks.empty()) write_elements41(out, f);
-  write_element_data(out, f, [](std::size_t tag) { return LineSpan{tag, 1}; });
+  done("$Elements");
+}
+
+void write41(Emitter& out, const MshFile& f) {
+  write_format(out, "4.1");
+  MeshSections sections(out, f);
+  sections.done("$MeshFormat");
+  write_mesh41(out, f, &sections);
+  sections.finish();
+  const auto own = [](std::size_t tag) { return LineSpan{tag, 1}; };
+  write_views(out, Layout{f, "4.1", [&f](Emitter& o) { write_mesh41(o, f, nullptr); }, own});
 }
 
 // The physical tags the elements of each entity are written with in msh 2.2: one line per
@@ -346,8 +479,15 @@ std::map<std::pair<int, int>, std::vector<int>> physicals22(const MshFile& f) {
   return of;
 }
 
-void write22(Emitter& out, const MshFile& f) {
-  write_header(out, f, "2.2");
+// The mesh sections of msh 2.2 after $MeshFormat; `sections` (when given) places raw sections.
+// With `spans`, where each element's lines went (needed by element views when lines repeat).
+void write_mesh22(Emitter& out, const MshFile& f, MeshSections* sections,
+                  std::unordered_map<std::size_t, LineSpan>* spans, bool* renumbered) {
+  auto done = [&](std::string_view name) {
+    if (sections) sections->done(name);
+  };
+  write_physical_names(out, f);
+  done("$PhysicalNames");
   out.text("$Nodes\n");
   out.uinteger(f.node_count());
   out.nl();
@@ -364,6 +504,7 @@ void write22(Emitter& out, const MshFile& f) {
     }
   }
   out.text("$EndNodes\n");
+  done("$Nodes");
 
   const std::map<std::pair<int, int>, std::vector<int>> physicals_of = physicals22(f);
   static const std::vector<int> kNoPhysical = {0};
@@ -383,8 +524,8 @@ void write22(Emitter& out, const MshFile& f) {
   // numbered as Gmsh does, since the repeats need tags of their own.
   std::size_t number = 0;
   // With repeats the views must name the renumbered lines: where each element went is kept.
-  std::unordered_map<std::size_t, LineSpan> spans;
-  const bool keep_spans = repeats && !f.element_data.empty();
+  const bool keep_spans = repeats && spans != nullptr;
+  if (renumbered) *renumbered = repeats;
   out.text("$Elements\n");
   out.uinteger(lines);
   out.nl();
@@ -392,7 +533,7 @@ void write22(Emitter& out, const MshFile& f) {
     const MshElementBlock& b = f.element_blocks[bi];
     const std::size_t per = static_cast<std::size_t>(msh_nodes_per_element(b.type));
     for (std::size_t i = 0; i < b.tags.size(); ++i) {
-      if (keep_spans) spans[b.tags[i]] = {number + 1, phys[bi]->size()};
+      if (keep_spans) (*spans)[b.tags[i]] = {number + 1, phys[bi]->size()};
       for (int p : *phys[bi]) {
         out.uinteger(repeats ? ++number : b.tags[i]);
         out.sp();
@@ -410,7 +551,21 @@ void write22(Emitter& out, const MshFile& f) {
     }
   }
   out.text("$EndElements\n");
-  write_element_data(out, f, [&](std::size_t tag) { return keep_spans ? spans.at(tag) : LineSpan{tag, 1}; });
+  done("$Elements");
+}
+
+void write22(Emitter& out, const MshFile& f) {
+  write_format(out, "2.2");
+  MeshSections sections(out, f);
+  sections.done("$MeshFormat");
+  bool element_views = false;
+  for (const MshView& v : f.views) element_views |= v.kind != MshView::Kind::node_data;
+  std::unordered_map<std::size_t, LineSpan> spans;
+  bool renumbered = false;
+  write_mesh22(out, f, &sections, element_views ? &spans : nullptr, &renumbered);
+  sections.finish();
+  const auto span = [&](std::size_t tag) { return renumbered ? spans.at(tag) : LineSpan{tag, 1}; };
+  write_views(out, Layout{f, "2.2", [&f](Emitter& o) { write_mesh22(o, f, nullptr, nullptr, nullptr); }, span});
 }
 
 int checked_version(const MshWriteOptions& opt) {
@@ -440,7 +595,8 @@ std::string format_msh(const MshFile& file, const MshWriteOptions& opt) {
   for (const MshNodeBlock& b : file.node_blocks) estimate += b.tags.size() * 96 + b.uvw.size() * 25;
   for (const MshElementBlock& b : file.element_blocks)
     estimate += (b.tags.size() + b.nodes.size()) * 21 * (version == 2 ? 2 : 1);
-  for (const MshElementData& d : file.element_data) estimate += d.tags.size() * 48;
+  for (const MshView& d : file.views) estimate += d.tags.size() * 16 + d.values.size() * 25;
+  for (const MshRawSection& r : file.raw_sections) estimate += r.body.size() + 64;
   text.reserve(estimate);
   advise_huge_pages(text.data(), text.capacity());
   Emitter out([&text](std::string_view s) { text.append(s); });
