@@ -29,6 +29,8 @@ add_library(quadlasso
   quadlasso/io/msh_writer.cpp
   quadlasso/io/msh_convert.cpp
   quadlasso/report/svg.cpp
+  quadlasso/run/coarsen_run.cpp
+  quadlasso/run/report_json.cpp
 )
 add_library(quadlasso::quadlasso ALIAS quadlasso)
 target_include_directories(quadlasso PUBLIC

@@ -27,6 +27,8 @@
 #include "quadlasso/io/atomic_file.h"
 #include "quadlasso/io/msh_writer.h"
 #include "quadlasso/report/svg.h"
+#include "quadlasso/run/coarsen_run.h"
+#include "quadlasso/run/report_json.h"
 
 namespace quadlasso::cli {
 
@@ -41,63 +43,6 @@ struct CoarsenArgs {
   double trigger = -1;          // --trigger (default 1.5 with --size-field)
   bool quality_view = false;    // --quality-view
 };
-
-RegionContext region_context(const MshDocument& doc) {
-  RegionContext ctx;
-  for (const MshPhysicalName& p : doc.header.physical_names)
-    if (p.dim == 2) ctx.physical_by_name[p.name] = p.tag;
-  for (const MshEntity& e : doc.header.entities)
-    if (e.dim == 2)
-      for (int p : e.physicals) ctx.physical_surfaces[std::abs(p)].push_back(e.tag);
-  return ctx;
-}
-
-nlohmann::json to_json(const CoarsenReport& r, const std::string& in, const std::string& out) {
-  nlohmann::json j;
-  j["input"] = in;
-  j["output"] = out;
-  j["quads_before"] = r.quads_before;
-  j["quads_after"] = r.quads_after;
-  j["region_before"] = r.region_before;
-  j["region_after"] = r.region_after;
-  j["goal"] = r.goal;
-  j["tolerance"] = r.tolerance;
-  j["removed"] = r.removed;
-  j["reached"] = r.reached;
-  j["stop_reason"] = r.stop_reason;
-  j["seconds"] = r.seconds;
-  j["warnings"] = r.warnings;
-  nlohmann::json passes = nlohmann::json::array();
-  for (const PassReport& p : r.passes) {
-    nlohmann::json pj;
-    pj["pass"] = p.pass;
-    pj["candidates"] = p.candidates;
-    pj["feasible"] = p.feasible;
-    pj["chosen"] = p.chosen;
-    pj["pulled"] = p.pulled;
-    pj["refused"] = p.refused;
-    pj["removed"] = p.removed;
-    pj["operations"] = {{"edge_swap", p.edge_swaps}, {"face_open", p.face_opens}, {"template", p.templates}};
-    pj["branch_and_bound"] = {{"nodes", p.bb_nodes}, {"optimal", p.bb_optimal}, {"components", p.bb_components}};
-    pj["projected_min_quality"] = p.projected_min_quality;
-    pj["quality_before"] = {{"min", p.min_quality_before}, {"mean", p.mean_quality_before}};
-    pj["quality_after"] = {{"min", p.min_quality_after}, {"mean", p.mean_quality_after}};
-    pj["seconds"] = {{"candidates", p.seconds_candidates}, {"projection", p.seconds_projection},
-                     {"selection", p.seconds_selection}, {"pull", p.seconds_pull}, {"smooth", p.seconds_smooth}};
-    passes.push_back(pj);
-  }
-  j["passes"] = passes;
-  // Size-field coarsening: the too-fine region's parts as they were, and what covers them now.
-  nlohmann::json parts = nlohmann::json::array();
-  for (const PartReport& p : r.parts)
-    parts.push_back({{"quads_before", p.quads_before}, {"quads_after", p.quads_after}, {"goal", p.goal},
-                     {"median_own_over_wanted_before", p.median_ratio_before},
-                     // null when no quad is left covering the part (its area went to a neighbour's quads)
-                     {"median_own_over_wanted_after", p.quads_after ? nlohmann::json(p.median_ratio_after) : nlohmann::json()}});
-  j["parts"] = parts;
-  j["seconds_size_field"] = r.seconds_size_field;
-  return j;
-}
 
 // The scaled Jacobian of every quad as an element-data view, in element-tag order: Gmsh lists it
 // under Post-processing and colours the mesh with it, so the result can be inspected in the GUI.
@@ -135,13 +80,10 @@ MshFile output_file(const MshDocument& doc, bool with_quality_view, const Global
 // The mesh and its log: both are built and the log checked in memory, both written to temporaries,
 // then the mesh is renamed into place and the log after it; if the log cannot be committed the
 // mesh is removed again, so a failed run never leaves a mesh without its log.
-void write_with_log(const CoarsenArgs& a, const MshDocument& doc, const Journal& journal, const LogRecorder& recorder,
-                    const CoarsenReport& rep, int version, const GlobalOptions& global) {
-  std::vector<PassMark> marks;
-  for (const PassReport& p : rep.passes)
-    marks.push_back({p.journal_mark, p.removed, p.pulled, p.edge_swaps, p.face_opens, p.templates});
+void write_with_log(const CoarsenArgs& a, const MshDocument& doc, const CoarsenRun& run, int version,
+                    const GlobalOptions& global) {
   const std::string text = format_msh(output_file(doc, a.quality_view, global), MshWriteOptions{version});
-  const std::string log_text = format_log(recorder.finish(doc, journal, marks, text, version));
+  const std::string log_text = format_log(run.log(text, version));
   AtomicFile mesh_file(a.out);
   AtomicFile log_file(a.log);
   mesh_file.write(text);
@@ -189,48 +131,33 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
       "Example: quadlasso coarsen disk.msh -o coarse.msh --region disk:0,0,0.3 --ratio 0.5 --report r.json\n"
       "         quadlasso coarsen far-field.msh -o coarse.msh --size-field \"0.19+0.19*Step(Sqrt((x-6)^2+(y-5)^2)-3)\" --geo far-field.geo");
   return {cmd, [a, &global]() {
-    if (a->ratio != -1 && a->goal != -1) throw InputError("give --ratio or --goal, not both", ExitCode::usage);
-    if (a->ratio != -1 && !(a->ratio > 0 && a->ratio < 1))
-      throw InputError(fmt::format("--ratio must be between 0 and 1 (exclusive), not {}", a->ratio), ExitCode::usage);
-    if (a->goal != -1 && a->goal <= 0) throw InputError(fmt::format("--goal must be a positive number of quads, not {}", a->goal), ExitCode::usage);
-    if (a->tolerance < -1) throw InputError("--tolerance must not be negative", ExitCode::usage);
-    if (!(a->min_quality >= 0 && a->min_quality < 1))
-      throw InputError(fmt::format("--min-quality must be in [0, 1), not {}", a->min_quality), ExitCode::usage);
-    if (a->max_passes < 0) throw InputError("--max-passes must not be negative", ExitCode::usage);
-    if (a->max_valence < 4) throw InputError("--max-valence must be at least 4", ExitCode::usage);
-    const bool by_size = !a->size_field.empty();
-    if (a->region.empty() == !by_size)
-      throw InputError(by_size ? "give --region or --size-field, not both" : "give --region SPEC or --size-field SPEC: what to coarsen",
-                       ExitCode::usage);
-    if (by_size && (a->ratio != -1 || a->goal != -1 || a->tolerance != -1))
-      throw InputError("--ratio, --goal and --tolerance go with --region: with --size-field the goals come from the field", ExitCode::usage);
-    if (!by_size && a->trigger != -1) throw InputError("--trigger goes with --size-field", ExitCode::usage);
-    const double trigger = a->trigger == -1 ? 1.5 : a->trigger;
-    if (!(trigger >= 1) || !std::isfinite(trigger))
-      throw InputError(fmt::format("--trigger must be a number of at least 1, not {}", trigger), ExitCode::usage);
+    CoarsenRequest request;
+    request.region = !a->region.empty();
+    request.size_field = !a->size_field.empty();
+    if (a->ratio != -1) request.ratio = a->ratio;
+    if (a->goal != -1) request.goal = a->goal;
+    if (a->tolerance != -1) request.tolerance = a->tolerance;
+    if (a->trigger != -1) request.trigger = a->trigger;
+    request.min_quality = a->min_quality;
+    request.max_passes = a->max_passes;
+    request.max_valence = a->max_valence;
+    request.method = a->method;
+    request.quality_ops = a->quality_ops;
+    const CheckedRequest checked = check_coarsen_request(request);
+    const bool by_size = checked.by_size;
+    const double trigger = checked.trigger;
+    CoarsenOptions opt = checked.options;
     if (!a->log.empty()) {
       std::error_code ec;
       const auto log_path = std::filesystem::weakly_canonical(a->log, ec);
       if (log_path == std::filesystem::weakly_canonical(a->out, ec) || log_path == std::filesystem::weakly_canonical(a->in, ec))
         throw InputError(fmt::format("--log {} names the input or the output mesh; give the log its own file", a->log), ExitCode::usage);
     }
-    CoarsenOptions opt;
-    if (a->method == "lasso") opt.method = CoarsenMethod::lasso;
-    else if (a->method == "adaptive-chord") opt.method = CoarsenMethod::adaptive_chord;
-    else throw InputError(fmt::format("unknown --method '{}' (use lasso or adaptive-chord)", a->method), ExitCode::usage);
-    opt.quality_ops = parse_quality_ops(a->quality_ops);
     const int version = parse_format(a->format);
-    if (a->ratio != -1) opt.ratio = a->ratio;
-    if (a->goal != -1) opt.goal = static_cast<std::size_t>(a->goal);
-    if (a->tolerance != -1) opt.tolerance = static_cast<std::size_t>(a->tolerance);
-    opt.min_quality = a->min_quality;
-    opt.max_passes = a->max_passes;
-    opt.max_valence = a->max_valence;
 
     MshDocument doc = load_mesh(a->in);
     for (const std::string& w : doc.warnings) warn(global, w);
-    const ValidityReport before = check_validity(doc.mesh, doc.build_problems);
-    if (!before.ok()) throw TopologyError(fmt::format("{} is not a valid mesh: {}", a->in, before.first_line()));
+    CoarsenRun run(doc, !a->log.empty(), a->in);
     Region region;
     if (!by_size) region = parse_region(a->region, doc.mesh, region_context(doc));
     // One Gmsh session for the exact geometry and the size field: the field is evaluated in the
@@ -251,9 +178,6 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
     QuadMesh original;
     if (!a->svg.empty()) original = doc.mesh;
 
-    Journal journal(doc.mesh);
-    std::optional<LogRecorder> recorder;
-    if (!a->log.empty()) recorder.emplace(doc, journal);
     // Progress only for a person watching: never into a pipe or a log file, never on stdout.
     if (!global.quiet && isatty(2)) {
       const auto started = std::chrono::steady_clock::now();
@@ -268,21 +192,18 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
       fmt::print(stderr, "coarsening {}: {} quads{}\n", a->in, quads_before,
                  by_size ? std::string() : fmt::format(", {} in the region", region.count()));
     }
-    const CoarsenReport rep = by_size ? coarsen_to_size(journal, SizeFieldOptions{field->function(), trigger}, opt)
-                                      : coarsen(journal, region, opt);
+    const CoarsenReport& rep = by_size ? run.run(SizeFieldOptions{field->function(), trigger}, opt) : run.run(region, opt);
     if (opt.progress) fmt::print(stderr, "\n");
     for (const std::string& w : rep.warnings) warn(global, w);
-
-    // The result must be valid, always: otherwise nothing is written.
-    const ValidityReport after = check_validity(doc.mesh);
-    if (!after.ok()) throw Error(ExitCode::coarsen_failed, fmt::format("coarsening produced an invalid mesh: {}", after.first_line()));
 
     // The report and the picture are written to their temporaries and synced before the mesh is
     // put in place, and renamed after it: a bad --report or --svg path, or a full disk, fails
     // the run with no mesh written.
     std::optional<AtomicFile> report_file, svg_file;
     if (!a->report.empty()) {
-      nlohmann::json jr = to_json(rep, a->in, a->out);
+      nlohmann::json jr = coarsen_report_json(rep);
+      jr["input"] = a->in;
+      jr["output"] = a->out;
       if (by_size) jr["size_field"] = {{"spec", a->size_field}, {"kind", to_string(field->kind())}, {"trigger", trigger}};
       if (geometry) jr["geo"] = a->geo;
       report_file.emplace(a->report);
@@ -300,7 +221,7 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
       svg_file->write(render_svg({p0, p1}, so));
       svg_file->sync();
     }
-    if (recorder) write_with_log(*a, doc, journal, *recorder, rep, version, global);
+    if (!a->log.empty()) write_with_log(*a, doc, run, version, global);
     else write_msh(a->out, output_file(doc, a->quality_view, global), MshWriteOptions{version});
     if (report_file) report_file->commit();
     if (svg_file) svg_file->commit();

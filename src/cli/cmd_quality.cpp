@@ -6,6 +6,7 @@
 
 #include "common.h"
 #include "quadlasso/core/quality.h"
+#include "quadlasso/run/report_json.h"
 
 namespace quadlasso::cli {
 
@@ -15,26 +16,6 @@ struct QualityArgs {
   bool json = false;
 };
 
-nlohmann::json to_json(const QualitySummary& q) {
-  nlohmann::json j;
-  j["quads"] = q.quads;
-  j["nodes"] = q.nodes;
-  j["min_scaled_jacobian"] = q.min_scaled_jacobian;
-  j["mean_scaled_jacobian"] = q.mean_scaled_jacobian;
-  j["inverted"] = q.inverted;
-  j["min_shape"] = q.min_shape;
-  j["mean_shape"] = q.mean_shape;
-  j["max_condition"] = q.max_condition;
-  j["min_angle_deg"] = q.min_angle_deg;
-  j["max_angle_deg"] = q.max_angle_deg;
-  j["max_aspect_ratio"] = q.max_aspect_ratio;
-  j["area"] = q.area;
-  nlohmann::json val = nlohmann::json::object();
-  for (auto& [k, n] : q.valence) val[std::to_string(k)] = n;
-  j["valence"] = val;
-  j["scaled_jacobian_histogram"] = q.sj_histogram;
-  return j;
-}
 }  // namespace
 
 Command register_quality(CLI::App& app, const GlobalOptions&) {
@@ -47,7 +28,7 @@ Command register_quality(CLI::App& app, const GlobalOptions&) {
     const MshDocument doc = load_mesh(args->in);
     const QualitySummary q = summarize_quality(doc.mesh);
     if (args->json) {
-      fmt::print("{}\n", to_json(q).dump(2));
+      fmt::print("{}\n", quality_json(q).dump(2));
       return 0;
     }
     fmt::print("{}\n", args->in);
