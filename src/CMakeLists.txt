@@ -45,6 +45,8 @@ add_library(quadlasso_gmsh
   quadlasso/gmsh/mesher.cpp
   quadlasso/gmsh/gmsh_geometry.cpp
   quadlasso/gmsh/size_field.cpp
+  quadlasso/gmsh/gmsh_model.cpp
+  quadlasso/gmsh/model_run.cpp
 )
 add_library(quadlasso::gmsh ALIAS quadlasso_gmsh)
 set_target_properties(quadlasso_gmsh PROPERTIES EXPORT_NAME gmsh)

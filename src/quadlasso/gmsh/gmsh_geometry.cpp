@@ -84,21 +84,51 @@ GmshGeometry::GmshGeometry(GmshSession& session, const std::string& geo_path) : 
                      ExitCode::usage);
 
   model_ = fmt::format("quadlasso-geometry-{}", ++g_models);
-  std::vector<std::pair<int, int>> curves, points;
-  std::vector<double> box;
   const GmshOutcome o = gmsh_logged([&] {
     gmsh::model::add(model_);
     gmsh::merge(geo_path);
     // A .geo may switch Gmsh's terminal output on; we never print Gmsh's messages.
     gmsh::option::setNumber("General.Terminal", 0);
+  });
+  if (!o.ok()) throw GmshError(fmt::format("cannot read the model {}: {}", geo_path, o.last_error()));
+  read_current_model();
+}
+
+std::unique_ptr<GmshGeometry> GmshGeometry::of_current_model(GmshSession& session, const std::string& name) {
+  (void)session;
+  std::unique_ptr<GmshGeometry> g(new GmshGeometry());
+  g->path_ = name;
+  std::vector<std::pair<int, int>> curves;
+  bool discrete = false;
+  const GmshOutcome o = gmsh_logged([&] {
+    gmsh::model::getCurrent(g->model_);
+    gmsh::model::getEntities(curves, 1);
+    for (auto [dim, tag] : curves) {
+      std::string type;
+      gmsh::model::getType(dim, tag, type);
+      discrete = discrete || type.rfind("Discrete", 0) == 0;
+    }
+  });
+  if (!o.ok()) throw GmshError(fmt::format("cannot read the geometry of {}: {}", name, o.last_error()));
+  if (discrete || curves.empty()) return nullptr;
+  g->read_current_model();
+  for (auto [dim, tag] : curves)
+    if (!g->curves_.count(tag)) return nullptr;
+  return g;
+}
+
+void GmshGeometry::read_current_model() {
+  std::vector<std::pair<int, int>> curves, points;
+  std::vector<double> box;
+  const GmshOutcome o = gmsh_logged([&] {
     gmsh::model::getEntities(curves, 1);
     gmsh::model::getEntities(points, 0);
     double x0, y0, z0, x1, y1, z1;
     gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
     box = {x0, y0, z0, x1, y1, z1};
   });
-  if (!o.ok()) throw GmshError(fmt::format("cannot read the model {}: {}", geo_path, o.last_error()));
-  if (curves.empty()) throw InputError(fmt::format("the model {} defines no curve", geo_path));
+  if (!o.ok()) throw GmshError(fmt::format("cannot read the model {}: {}", path_, o.last_error()));
+  if (curves.empty()) throw InputError(fmt::format("the model {} defines no curve", path_));
   if (box.size() == 6) {
     const double d = std::sqrt((box[3] - box[0]) * (box[3] - box[0]) + (box[4] - box[1]) * (box[4] - box[1]) +
                                (box[5] - box[2]) * (box[5] - box[2]));

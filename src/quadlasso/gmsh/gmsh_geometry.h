@@ -18,6 +18,7 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,11 @@ class GmshGeometry : public Geometry {
   //! is a mesh or view rather than a model or defines no curve, and GmshError with Gmsh's message
   //! when Gmsh cannot read it (a syntax error).
   GmshGeometry(GmshSession& session, const std::string& geo_path);
+  //! The geometry of Gmsh's current model, as it is (nothing is read): for a model opened from
+  //! a .geo or built through the API. Null when the model has a curve without exact geometry
+  //! (a discrete curve, as a model opened from a .msh has) or without a parametrization: the
+  //! mesh's own polylines must serve then. `name` names the model in messages.
+  static std::unique_ptr<GmshGeometry> of_current_model(GmshSession& session, const std::string& name);
   GmshGeometry(const GmshGeometry&) = delete;
   GmshGeometry& operator=(const GmshGeometry&) = delete;
 
@@ -79,6 +85,10 @@ class GmshGeometry : public Geometry {
   double size() const { return size_; }
 
  private:
+  GmshGeometry() = default;
+  // Reads the current model's curves and points (the model is model_).
+  void read_current_model();
+
   struct Curve {
     double t0 = 0, t1 = 0;
     std::vector<double> t;   // sample parameters, increasing
