@@ -54,5 +54,16 @@ gtest_discover_tests(quadlasso_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES
 add_test(NAME consumer.install_and_build
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DCONFIG=$<CONFIG>
+          -DPYTHON=$<$<BOOL:${QUADLASSO_BUILD_PYTHON}>:${QUADLASSO_PYTHON}>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer.install_and_build PROPERTIES TIMEOUT 600)
+
+# The Python module: pytest on the system's Python (python3-pytest), one ctest per test file.
+if(QUADLASSO_BUILD_PYTHON)
+  foreach(part gmsh_model mesh workflow)
+    add_test(NAME python.${part}
+      COMMAND ${QUADLASSO_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${part}.py)
+    set_tests_properties(python.${part} PROPERTIES TIMEOUT 300
+      ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;QUADLASSO_PYTHON_DIR=${PROJECT_BINARY_DIR}/python;QUADLASSO_SOURCE_DIR=${PROJECT_SOURCE_DIR};QUADLASSO_CLI=$<TARGET_FILE:quadlasso_cli>")
+  endforeach()
+endif()

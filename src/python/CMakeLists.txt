@@ -16,7 +16,8 @@ quadlasso_warnings(quadlasso_python)
 target_compile_options(quadlasso_python PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-null-dereference>)
 
 # Where `cmake --install` puts it: a folder of the prefix that Debian's Python searches
-# (/usr/local/lib/python3.N/dist-packages for the default prefix).
-set(QUADLASSO_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+# (/usr/local/lib/python3.N/dist-packages for the default prefix, /usr/lib/python3.N/dist-packages
+# for /usr). Not CMAKE_INSTALL_LIBDIR: for /usr that is lib/<multiarch>, which Python does not search.
+set(QUADLASSO_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
   CACHE STRING "Install folder of the Python module, relative to the prefix")
 install(TARGETS quadlasso_python LIBRARY DESTINATION ${QUADLASSO_PYTHON_INSTALL_DIR})

@@ -519,7 +519,11 @@ Mesh Mesh::from_arrays(const py::array_t<double, py::array::c_style | py::array:
                         nt[static_cast<std::size_t>(c[2])], nt[static_cast<std::size_t>(c[3])]);
   }
   text += "$EndElements\n";
-  return Mesh(to_document(parse_msh(text, "the mesh"), "the mesh"));
+  MshDocument doc = to_document(parse_msh(text, "the mesh"), "the mesh");
+  // A mesh made in memory has no file format of its own: it is written (and restored) as 4.1.
+  doc.header.version_major = 4;
+  doc.header.version_minor = 1;
+  return Mesh(std::move(doc));
 }
 
 // ------------------------------------------------------------------------------------- module

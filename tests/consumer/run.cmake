@@ -59,3 +59,20 @@ endif()
 run("building the consumer" "${CMAKE_COMMAND}" --build "${WORK_DIR}/build")
 run("running the consumer" "${WORK_DIR}/build/coarsen_in_memory")
 message(STATUS "${last_output}")
+
+# The Python module, when it was built: installed where the prefix's Python finds it, and
+# importable from there alone.
+if(PYTHON)
+  file(GLOB_RECURSE module "${prefix}/lib*/python3*/dist-packages/quadlasso.*.so")
+  if(NOT module)
+    message(FATAL_ERROR "cmake --install did not install the Python module")
+  endif()
+  get_filename_component(module_dir "${module}" DIRECTORY)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${module_dir}" PYTHONDONTWRITEBYTECODE=1
+                  "${PYTHON}" -c "import quadlasso, numpy; m = quadlasso.Mesh(numpy.array([[0,0,0],[1,0,0],[1,1,0],[0,1,0]]), [[0,1,2,3]]); print(quadlasso.__file__, m.quality()['quads'])"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "^${module_dir}/quadlasso[^ ]* 1")
+    message(FATAL_ERROR "the installed Python module does not work (${rc}):\n${out}\n${err}")
+  endif()
+  message(STATUS "Python module: ${out}")
+endif()

@@ -38,6 +38,10 @@ GmshSession::GmshSession() {
 GmshSession::GmshSession(Attach) : attached_(true) {
   bool expected = false;
   if (!g_alive.compare_exchange_strong(expected, true)) throw GmshError("internal: a Gmsh session is already open");
+  if (!initialized()) {
+    g_alive = false;
+    throw GmshError("Gmsh is not initialized: call gmsh.initialize() (gmsh::initialize() in C++) first");
+  }
   try {
     gmsh_call("cannot use Gmsh", [this] {
       // Gmsh 4.8 ignores calls before initialize() silently; an initialised Gmsh always has a

@@ -98,7 +98,6 @@ DocumentRunResult coarsen_document(GmshSession* session, MshDocument& doc, const
   if (checked.by_size)
     j["size_field"] = {{"spec", q.size_field}, {"kind", field ? to_string(field->kind()) : "function"}, {"trigger", checked.trigger}};
   if (geometry) j["geo"] = geometry_name;
-  if (!q.log.empty()) j["log"] = q.log;
   return out;
 }
 
