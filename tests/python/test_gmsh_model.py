@@ -4,7 +4,9 @@ README shows (open a .geo, mesh with frontal quads, coarsen a region, write, res
 import json
 import math
 import os
+import signal
 import subprocess
+import time
 
 import pytest
 
@@ -285,3 +287,30 @@ def test_threads_is_accepted(session):
     with pytest.raises(TypeError):
         quadlasso.coarsen(region="disk:0,0,0.5", threads=1.5)
     assert math.isfinite(a["seconds"])
+
+
+def test_ctrl_c_stops_the_run_between_passes_and_leaves_the_model(session):
+    mesh_model("plate-hole")
+    original = snapshot()
+    # A signal while the library works (no Python code runs then): Python notes it, and its
+    # handler runs, raising KeyboardInterrupt as Ctrl-C's does, when the pass ends.
+    def interrupt(*_):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    signal.setitimer(signal.ITIMER_REAL, 0.01)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            quadlasso.coarsen(region=PLATE_REGION, ratio=0.5)
+            time.sleep(5)  # not reached unless the run ended before the signal came
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert snapshot() == original
+
+
+def test_the_current_model_needs_a_name_of_its_own(session):
+    mesh_model("disk", 3)
+    gmsh.model.add("disk")  # a second model of that name, now the current one
+    with pytest.raises(quadlasso.InputError, match="Gmsh has 2 models named 'disk'"):
+        quadlasso.coarsen(region="disk:0,0,0.5")

@@ -57,8 +57,13 @@ GmshModelMesh read_gmsh_model() {
   MshFile& f = out.file;
   f.version_major = 4;
   f.version_minor = 1;
+  std::size_t same_name = 0;
   const GmshOutcome o = gmsh_logged([&] {
     gmsh::model::getCurrent(out.model);
+    std::vector<std::string> models;
+    gmsh::model::list(models);
+    same_name = static_cast<std::size_t>(std::count(models.begin(), models.end(), out.model));
+    if (same_name > 1) return;
     gmsh::vectorpair groups;
     gmsh::model::getPhysicalGroups(groups);
     for (auto [dim, tag] : groups) {
@@ -132,6 +137,12 @@ GmshModelMesh read_gmsh_model() {
     }
   });
   out.name = gmsh_model_name(out.model);
+  // Gmsh finds models by name (setCurrent): the mesh must go back into this very model.
+  if (same_name > 1)
+    throw InputError(fmt::format("Gmsh has {} models named '{}': give the current one a name of its own "
+                                 "(gmsh.model.add(NAME) names a new model)",
+                                 same_name, out.model),
+                     ExitCode::usage);
   if (!o.ok()) throw GmshError(fmt::format("cannot read the mesh of {}: {}", out.name, o.last_error()));
   return out;
 }

@@ -50,7 +50,8 @@ struct GmshModelMesh {
 std::string gmsh_model_name(const std::string& model);
 
 //! Reads the mesh of Gmsh's current model. Needs a live GmshSession (attached or not). Throws
-//! GmshError when Gmsh fails.
+//! GmshError when Gmsh fails, InputError (usage) when another model has the current one's name
+//! (Gmsh finds models by name, and the mesh must go back into this one).
 GmshModelMesh read_gmsh_model();
 
 //! The document of a mesh read from a model (to_document of its file model, named as the model):

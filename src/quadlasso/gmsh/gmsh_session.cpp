@@ -85,7 +85,11 @@ GmshSession::~GmshSession() {
           gmsh::model::setCurrent(m);
           gmsh::model::remove();
         }
-      gmsh::model::setCurrent(caller_model_);
+      // Models are found by name: switch back only if the current one is not the caller's (it
+      // may share its name with another model).
+      std::string current;
+      gmsh::model::getCurrent(current);
+      if (current != caller_model_) gmsh::model::setCurrent(caller_model_);
       if (!logger_was_running_) gmsh::logger::stop();
       gmsh::option::setNumber("General.Verbosity", caller_verbosity_);
       gmsh::option::setNumber("General.Terminal", caller_terminal_);
