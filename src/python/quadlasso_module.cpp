@@ -28,6 +28,7 @@
 #include "quadlasso/io/atomic_file.h"
 #include "quadlasso/io/msh_convert.h"
 #include "quadlasso/io/msh_reader.h"
+#include "quadlasso/io/msh_writer.h"
 #include "quadlasso/run/coarsen_run.h"
 #include "quadlasso/run/report_json.h"
 
@@ -399,7 +400,12 @@ class Mesh {
     if (format == "msh41" || format == "msh4" || format == "4.1") version = 4;
     else if (format == "msh22" || format == "msh2" || format == "2.2") version = 2;
     else throw InputError(fmt::format("unknown format '{}' (use msh41 or msh22)", format), ExitCode::usage);
-    write_file_atomically(p, format_document(doc_, version));
+    // Views of a file read whose mesh has changed are left out, each with a warning (as the
+    // command prints it).
+    std::vector<std::string> left_out;
+    const MshFile f = to_msh(doc_, &left_out);
+    for (const std::string& w : left_out) warn(w);
+    write_file_atomically(p, format_msh(f, MshWriteOptions{version}));
   }
 
   std::string repr() const {
