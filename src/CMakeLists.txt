@@ -8,6 +8,8 @@ add_library(quadlasso
   quadlasso/dual/chords.cpp
   quadlasso/history/journal.cpp
   quadlasso/history/qlog.cpp
+  quadlasso/history/tag_state.cpp
+  quadlasso/history/region_restore.cpp
   quadlasso/ops/collapse.cpp
   quadlasso/ops/pull_chord.cpp
   quadlasso/ops/doublet.cpp

@@ -17,6 +17,7 @@ add_executable(quadlasso_unit_tests
   unit/test_msh_io.cpp
   unit/test_msh_views.cpp
   unit/test_qlog.cpp
+  unit/test_region_restore.cpp
 )
 target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_unit_tests PRIVATE quadlasso GTest::gtest_main)
@@ -35,6 +36,7 @@ add_executable(quadlasso_integration_tests
   integration/invariants.cpp
   integration/test_coarsen.cpp
   integration/test_restore.cpp
+  integration/test_region_restore.cpp
   integration/workflow_support.cpp
   integration/test_workflows.cpp
   integration/test_quality_view.cpp

@@ -40,6 +40,7 @@ struct CoarsenArgs {
   long long goal = -1, tolerance = -1;
   int max_passes = 0, max_valence = 5;
   std::string size_field, geo;  // --size-field SPEC, --geo MODEL.geo
+  std::string chain;            // --chain PREV.qlog
   double trigger = -1;          // --trigger (default 1.5 with --size-field)
   bool quality_view = false;    // --quality-view
 };
@@ -125,6 +126,9 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--svg", a->svg, "write a before/after picture with the region highlighted");
   cmd->add_option("--format", a->format, "msh41 (default) or msh22");
   cmd->add_option("--log", a->log, "write the coarsening log that `quadlasso restore` undoes the run with (.qlog)");
+  cmd->add_option("--chain", a->chain,
+                  "with --log: the log the input mesh already has (the rest log of a region restore, or the log of the "
+                  "coarsening that made it); the new log continues it, so one restore leads back to its original");
   cmd->add_flag("--quality-view", a->quality_view,
                 "append the scaled Jacobian of every quad to the output as a view ($ElementData) that Gmsh shows");
   cmd->footer(
@@ -147,6 +151,8 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
     const bool by_size = checked.by_size;
     const double trigger = checked.trigger;
     CoarsenOptions opt = checked.options;
+    if (!a->chain.empty() && a->log.empty())
+      throw InputError("--chain goes with --log: the continued log is written there", ExitCode::usage);
     if (!a->log.empty()) {
       std::error_code ec;
       const auto log_path = std::filesystem::weakly_canonical(a->log, ec);
@@ -155,9 +161,20 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
     }
     const int version = parse_format(a->format);
 
+    // The earlier log first: it is small, and a wrong one is refused before the mesh is read.
+    std::optional<QLog> chain;
+    if (!a->chain.empty()) chain = read_log(a->chain);
     MshDocument doc = load_mesh(a->in);
     for (const std::string& w : doc.warnings) warn(global, w);
-    CoarsenRun run(doc, !a->log.empty(), a->in);
+    if (!a->log.empty() && version == 2 && !doc.header.from_msh22())
+      throw InputError(fmt::format("--log with --format msh22 needs a msh 2.2 input: a 2.2 file does not record the surface a "
+                                   "node lies on, so the log could not restore {} from it (coarsen a msh 2.2 mesh, or write msh41)",
+                                   a->in),
+                       ExitCode::usage);
+    std::optional<CoarsenRun> owned;
+    if (chain) owned.emplace(doc, *chain, a->in, a->chain);
+    else owned.emplace(doc, !a->log.empty(), a->in);
+    CoarsenRun& run = *owned;
     Region region;
     if (!by_size) region = parse_region(a->region, doc.mesh, region_context(doc));
     // One Gmsh session for the exact geometry and the size field: the field is evaluated in the

@@ -7,7 +7,9 @@
 // proper: every field, count, order and reference). A log the parser accepts is then
 //   - formatted and parsed again: format_log(parse_log(format_log(L))) must equal format_log(L);
 //   - used to restore the fixed coarsened meshes of tests/fuzz/data (the seeds are their real
-//     logs): restore_text must refuse with a LogError or give a mesh that reads back.
+//     logs): restore_text must refuse with a LogError or give a mesh that reads back; so must
+//     restore_region, with a mask (every other quad) and with a selector (every third footprint
+//     quad), and the rest log it gives must format and parse.
 // Any other exception, an internal error, a crash or a sanitizer report is a bug.
 
 #include <cstddef>
@@ -19,6 +21,7 @@
 
 #include "fuzz_support.h"
 #include "quadlasso/history/qlog.h"
+#include "quadlasso/history/region_restore.h"
 #include "quadlasso/io/msh_convert.h"
 #include "quadlasso/io/msh_reader.h"
 
@@ -34,7 +37,7 @@ namespace {
 const std::vector<MshDocument>& meshes() {
   static const std::vector<MshDocument> m = [] {
     std::vector<MshDocument> v;
-    for (const char* name : {"grid-lasso.msh", "grid-chord.msh"})
+    for (const char* name : {"grid-lasso.msh", "grid-chord.msh", "grid-rest.msh"})
       v.push_back(read_document(std::string(QUADLASSO_FUZZ_DATA_DIR) + "/" + name));
     return v;
   }();
@@ -74,6 +77,26 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   for (const MshDocument& doc : docs) {
+    std::vector<std::uint8_t> mask(doc.mesh.quad_capacity(), 0);
+    for (std::size_t i = 0; i < mask.size(); i += 2) mask[i] = 1;
+    const QuadSelector every_third = [](const Footprints& f) {
+      std::vector<std::uint8_t> in(f.mesh.quad_capacity(), 0);
+      for (std::size_t i = f.first; i < in.size(); i += 3) in[i] = 1;
+      return in;
+    };
+    for (int kind = 0; kind < 2; ++kind) {
+      RegionRestoreResult r;
+      if (!fuzz::refused_or_done([&] {
+            r = kind == 0 ? restore_region(doc, log, mask) : restore_region(doc, log, every_third);
+          }))
+        continue;
+      try {
+        (void)to_document(parse_msh(r.text, "restored.msh"), "restored.msh");
+        (void)parse_log(format_log(r.rest), "rest.qlog");
+      } catch (const Error& e) {
+        fuzz::bug("a region restore gave a mesh or a rest log that does not read back:", e.what());
+      }
+    }
     for (const std::optional<int> passes : {std::optional<int>(), std::optional<int>(1)}) {
       RestoreResult r;
       if (!fuzz::refused_or_done([&] { r = restore_text(doc, log, passes, 0, "fuzz.msh", "fuzz.qlog"); })) continue;

@@ -34,6 +34,24 @@ MshDocument document_from(QuadMesh m) {
   return to_document(parse_msh(format_document(d), "built"), "built");
 }
 
+PassMark mark_at(std::size_t journal_mark) {
+  PassMark m;
+  m.journal_mark = journal_mark;
+  return m;
+}
+
+PassMark mark_of(const PassReport& p) {
+  PassMark m;
+  m.journal_mark = p.journal_mark;
+  m.removed = p.removed;
+  m.lassos = p.pulled;
+  m.edge_swaps = p.edge_swaps;
+  m.face_opens = p.face_opens;
+  m.templates = p.templates;
+  m.group_marks = p.group_marks;
+  return m;
+}
+
 MshDocument reread(const std::string& text) { return to_document(parse_msh(text, "text"), "text"); }
 
 std::vector<Quad> live_quads(const QuadMesh& m) {
@@ -162,12 +180,12 @@ TEST(QLog, RecordsTagsLinesAndNetChanges) {
   const LogRecorder rec(doc, j);
   // Pass 1: a doublet (new node, new quads, new tags). Pass 2: a chord pull across the mesh
   // (quads, nodes and two boundary line elements go). Pass 3: a node moved and moved back.
-  std::vector<PassMark> marks{{j.mark()}};
+  std::vector<PassMark> marks{mark_at(j.mark())};
   ASSERT_TRUE(insert_doublet(j, Quad(8), 1).is_valid());
-  marks.push_back({j.mark()});
+  marks.push_back(mark_at(j.mark()));
   ASSERT_TRUE(pull_chord(j, walk_chord(doc.mesh, Quad(4), 1), &geo) || pull_chord(j, walk_chord(doc.mesh, Quad(4), 0), &geo));
   ASSERT_LT(doc.mesh.n_lines(), lines_before);
-  marks.push_back({j.mark()});
+  marks.push_back(mark_at(j.mark()));
   Node inner;
   for (std::size_t i = 0; i < doc.mesh.node_capacity() && !inner.is_valid(); ++i) {
     const Node v(static_cast<std::uint32_t>(i));
@@ -192,16 +210,19 @@ TEST(QLog, RecordsTagsLinesAndNetChanges) {
   EXPECT_EQ(p1.element_tags_before, hw_element);
   EXPECT_GT(p1.node_tags_after, hw_node);
   bool new_node = false;
-  for (const auto& c : p1.nodes) new_node |= !c.before && c.after && c.tag > hw_node;
+  for (const LogGroup& lg : p1.groups)
+    for (const auto& c : lg.nodes) new_node |= !c.before && c.after && c.tag > hw_node;
   EXPECT_TRUE(new_node);
   const LogPass& p2 = log.passes[1];
   std::size_t lines_gone = 0, quads_gone = 0;
-  for (const auto& c : p2.lines) lines_gone += c.before && !c.after;
-  for (const auto& c : p2.quads) quads_gone += c.before && !c.after;
+  for (const LogGroup& lg : p2.groups) {
+    for (const auto& c : lg.lines) lines_gone += c.before && !c.after;
+    for (const auto& c : lg.quads) quads_gone += c.before && !c.after;
+  }
   EXPECT_EQ(lines_gone, lines_before - doc.mesh.n_lines());
   EXPECT_GE(quads_gone, 4u);
   // A move and its reverse are no net change: the pass is empty, and before == after.
-  EXPECT_TRUE(log.passes[2].nodes.empty());
+  EXPECT_TRUE(log.passes[2].groups.empty());
   EXPECT_EQ(log.passes[2].before, log.passes[2].after);
   const RestoreResult r = restore_text(reread(written), log, std::nullopt, 0, "c.msh", "x.qlog");
   EXPECT_EQ(r.fingerprint, log.restores);
@@ -219,7 +240,7 @@ TEST(QLog, CoarsenPassesOnAGrid) {
   const CoarsenReport rep = coarsen(j, region, opt);
   ASSERT_GE(rep.passes.size(), 1u);
   std::vector<PassMark> marks;
-  for (const PassReport& p : rep.passes) marks.push_back({p.journal_mark, p.removed, p.pulled, p.edge_swaps, p.face_opens, p.templates});
+  for (const PassReport& p : rep.passes) marks.push_back(mark_of(p));
   // Each pass's edit groups lie inside the pass, in journal order; a pass that removed quads has
   // at least one group per pulled lasso cluster.
   for (std::size_t p = 0; p < rep.passes.size(); ++p) {
@@ -266,7 +287,7 @@ TEST(QLog, ParametricCurvesComeBackWithTheirParameters) {
   MshDocument doc = reread(original);
   Journal j(doc.mesh);
   const LogRecorder rec(doc, j);
-  std::vector<PassMark> marks{{j.mark()}};
+  std::vector<PassMark> marks{mark_at(j.mark())};
   Node on_curve;
   for (std::size_t i = 0; i < doc.mesh.node_capacity() && !on_curve.is_valid(); ++i) {
     const Node v(static_cast<std::uint32_t>(i));
@@ -284,7 +305,8 @@ TEST(QLog, ParametricCurvesComeBackWithTheirParameters) {
   const std::string written = format_document(doc);
   ASSERT_EQ(written.find("\n1 1 1 3\n"), std::string::npos) << "curve 1 should have lost its parameters";
   const QLog log = parse_log(format_log(rec.finish(doc, j, marks, written, 4)), "x.qlog");
-  EXPECT_GT(log.passes[0].nodes.size(), 1u) << "every node of curve 1 changes in the file";
+  ASSERT_EQ(log.passes[0].groups.size(), 1u) << "a curve's parameters come and go together: one group";
+  EXPECT_GT(log.passes[0].groups[0].nodes.size(), 1u) << "every node of curve 1 changes in the file";
   EXPECT_EQ(restore_text(reread(written), log, std::nullopt, 0, "c.msh", "x.qlog").text, original);
 }
 

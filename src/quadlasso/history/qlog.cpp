@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "quadlasso/core/errors.h"
+#include "quadlasso/history/tag_state.h"
 #include "quadlasso/io/msh_reader.h"
 #include "quadlasso/io/msh_writer.h"
 
@@ -118,73 +119,14 @@ std::string fingerprint(const MshDocument& doc) { return sha256_hex(format_docum
 
 namespace {
 
+using detail::bits_of;
+using detail::document_of;
+using detail::frame_of;
+using detail::from_bits;
+using detail::same;
+using detail::TagState;
+
 constexpr double nan_value = std::numeric_limits<double>::quiet_NaN();
-
-std::uint64_t bits_of(double v) {
-  std::uint64_t b;
-  std::memcpy(&b, &v, sizeof b);
-  return b;
-}
-double from_bits(std::uint64_t b) {
-  double v;
-  std::memcpy(&v, &b, sizeof v);
-  return v;
-}
-
-// Equality as a file sees it: coordinates bit for bit, parameters both absent or equal bits.
-bool same_u(double a, double b) { return (std::isnan(a) && std::isnan(b)) || bits_of(a) == bits_of(b); }
-bool same(const LoggedNode& a, const LoggedNode& b) {
-  return bits_of(a.pos.x()) == bits_of(b.pos.x()) && bits_of(a.pos.y()) == bits_of(b.pos.y()) &&
-         bits_of(a.pos.z()) == bits_of(b.pos.z()) && a.cls.dim == b.cls.dim && a.cls.entity == b.cls.entity &&
-         same_u(a.cls.u, b.cls.u);
-}
-bool same(const LoggedQuad& a, const LoggedQuad& b) { return a.surface == b.surface && a.nodes == b.nodes; }
-bool same(const LoggedLine& a, const LoggedLine& b) { return a.curve == b.curve && a.nodes == b.nodes; }
-template <class T>
-bool same(const std::optional<T>& a, const std::optional<T>& b) {
-  return a.has_value() == b.has_value() && (!a || same(*a, *b));
-}
-
-LogFrame frame_of(const MshDocument& d) {
-  LogFrame f;
-  f.header = d.header;
-  f.header.node_blocks.clear();
-  f.header.element_blocks.clear();
-  f.verbatim_blocks = d.verbatim_blocks;
-  f.block_order = d.block_order;
-  f.parametric_entities = d.parametric_entities;
-  f.curve_points = d.mesh.curve_points();
-  return f;
-}
-
-// The document a frame and a mesh make. The mesh need not be finalized: writing needs tags,
-// positions, classification, file corner order and curve end points only.
-MshDocument document_of(const LogFrame& f, QuadMesh mesh) {
-  MshDocument d;
-  d.header = f.header;
-  d.verbatim_blocks = f.verbatim_blocks;
-  d.block_order = f.block_order;
-  d.parametric_entities = f.parametric_entities;
-  for (const auto& [curve, points] : f.curve_points) mesh.set_curve_points(curve, points);
-  d.mesh = std::move(mesh);
-  return d;
-}
-
-// Curves whose nodes a file would write with their parameter, in one state: parametric in the
-// document and every node on them has one (as `to_msh` decides).
-template <class ForEachNode>
-std::set<int> parametric_curves(const LogFrame& f, ForEachNode for_each_node) {
-  std::set<int> ok;
-  for (const auto& [dim, tag] : f.parametric_entities)
-    if (dim == 1) ok.insert(tag);
-  if (ok.empty()) return ok;
-  std::set<int> missing;
-  for_each_node([&](const NodeClass& c) {
-    if (c.dim == GeomDim::curve && std::isnan(c.u)) missing.insert(c.entity);
-  });
-  for (int c : missing) ok.erase(c);
-  return ok;
-}
 
 NodeClass canonical(NodeClass c, const std::set<int>& parametric) {
   if (c.dim != GeomDim::curve || !parametric.count(c.entity)) c.u = nan_value;
@@ -193,10 +135,13 @@ NodeClass canonical(NodeClass c, const std::set<int>& parametric) {
 
 // The mesh in memory, by index, replayed backwards through the journal's records without
 // touching the mesh itself (a copy of what `Journal::undo_to` does to the arrays). Tags, surfaces
-// and curves never change for an index, so they are read from the mesh.
+// and curves never change for an index, so they are read from the mesh. Besides the arrays it
+// keeps, per node, the quads that have it as a corner (for footprints), and per curve the frame
+// declares parametric, how many live nodes on it have no parameter (a file writes a curve's
+// parameters only when none is missing, as `to_msh` decides).
 class IndexState {
  public:
-  explicit IndexState(const QuadMesh& m) : m_(m) {
+  IndexState(const QuadMesh& m, const LogFrame& frame) : m_(m) {
     n_nodes_ = m.node_capacity();
     pos_.resize(n_nodes_);
     cls_.resize(n_nodes_);
@@ -210,10 +155,12 @@ class IndexState {
     n_quads_ = m.quad_capacity();
     corners_.resize(n_quads_);
     quad_deleted_.resize(n_quads_);
+    quads_at_.resize(n_nodes_);
     for (std::size_t i = 0; i < n_quads_; ++i) {
       const Quad q(static_cast<std::uint32_t>(i));
       corners_[i] = m.corners(q);
       quad_deleted_[i] = m.is_deleted(q);
+      link(i);
     }
     n_lines_ = m.line_capacity();
     line_nodes_.resize(n_lines_);
@@ -225,6 +172,9 @@ class IndexState {
     }
     node_tags_ = m.max_node_tag();
     element_tags_ = m.max_element_tag();
+    for (const auto& [dim, tag] : frame.parametric_entities)
+      if (dim == 1) missing_[tag] = 0;
+    for (std::size_t i = 0; i < n_nodes_; ++i) track(i, +1);
   }
 
   void undo(const EditRecord& r) {
@@ -235,19 +185,35 @@ class IndexState {
     switch (r.kind) {
       case EditRecord::Kind::add_node:
         if (i + 1 != n_nodes_) throw Error(ExitCode::internal, "journal: an added node is not the last one");
+        track(i, -1);
         n_nodes_ = i;
         set_tags(r);
         break;
-      case EditRecord::Kind::delete_node: bad(n_nodes_); node_deleted_[i] = 0; break;
+      case EditRecord::Kind::delete_node:
+        bad(n_nodes_);
+        node_deleted_[i] = 0;
+        track(i, +1);
+        break;
       case EditRecord::Kind::move_node: bad(n_nodes_); pos_[i] = r.pos; break;
-      case EditRecord::Kind::set_class: bad(n_nodes_); cls_[i] = r.cls; break;
+      case EditRecord::Kind::set_class:
+        bad(n_nodes_);
+        track(i, -1);
+        cls_[i] = r.cls;
+        track(i, +1);
+        break;
       case EditRecord::Kind::add_quad:
         if (i + 1 != n_quads_) throw Error(ExitCode::internal, "journal: an added quad is not the last one");
+        unlink(i);
         n_quads_ = i;
         set_tags(r);
         break;
       case EditRecord::Kind::delete_quad: bad(n_quads_); quad_deleted_[i] = 0; break;
-      case EditRecord::Kind::set_corners: bad(n_quads_); corners_[i] = r.corners; break;
+      case EditRecord::Kind::set_corners:
+        bad(n_quads_);
+        unlink(i);
+        corners_[i] = r.corners;
+        link(i);
+        break;
       case EditRecord::Kind::add_line:
         if (i + 1 != n_lines_) throw Error(ExitCode::internal, "journal: an added line is not the last one");
         n_lines_ = i;
@@ -266,6 +232,14 @@ class IndexState {
   std::size_t quad_tag(std::size_t i) const { return m_.tag(Quad(static_cast<std::uint32_t>(i))); }
   std::size_t line_tag(std::size_t i) const { return m_.tag(Line(static_cast<std::uint32_t>(i))); }
   const NodeClass& raw_class(std::size_t i) const { return cls_[i]; }
+
+  //! Curves a file of this state writes with parameters.
+  std::set<int> parametric() const {
+    std::set<int> ok;
+    for (const auto& [curve, missing] : missing_)
+      if (missing == 0) ok.insert(curve);
+    return ok;
+  }
 
   std::optional<LoggedNode> node(std::size_t i, const std::set<int>& parametric) const {
     if (!node_live(i)) return std::nullopt;
@@ -286,12 +260,17 @@ class IndexState {
     l.nodes = {node_tag(line_nodes_[i][0].idx()), node_tag(line_nodes_[i][1].idx())};
     return l;
   }
-
+  //! Corner and end node indices, in the current state (for footprints).
+  const std::array<Node, 4>& corner_indices(std::size_t i) const { return corners_[i]; }
+  const std::array<Node, 2>& line_indices(std::size_t i) const { return line_nodes_[i]; }
+  //! Live quads with node `i` as a corner.
   template <class F>
-  void for_each_live_class(F f) const {
-    for (std::size_t i = 0; i < n_nodes_; ++i)
-      if (!node_deleted_[i]) f(cls_[i]);
+  void for_each_live_quad_at(std::size_t i, F f) const {
+    if (i >= quads_at_.size()) return;
+    for (std::uint32_t q : quads_at_[i])
+      if (quad_live(q)) f(static_cast<std::size_t>(q));
   }
+
   std::size_t node_count() const { return n_nodes_; }
   std::size_t node_tags() const { return node_tags_; }
   std::size_t element_tags() const { return element_tags_; }
@@ -326,6 +305,29 @@ class IndexState {
     if (m_.surface_info(m_.surface(Quad(static_cast<std::uint32_t>(i)))).flipped) return {c[0], c[3], c[2], c[1]};
     return c;
   }
+  void link(std::size_t q) {
+    for (Node v : corners_[q])
+      if (v.idx() < quads_at_.size()) quads_at_[v.idx()].push_back(static_cast<std::uint32_t>(q));
+  }
+  void unlink(std::size_t q) {
+    for (Node v : corners_[q]) {
+      if (v.idx() >= quads_at_.size()) continue;
+      auto& at = quads_at_[v.idx()];
+      auto it = std::find(at.begin(), at.end(), static_cast<std::uint32_t>(q));
+      if (it != at.end()) {
+        *it = at.back();
+        at.pop_back();
+      }
+    }
+  }
+  // Counts node i (if live and on a declared curve without a parameter) in or out.
+  void track(std::size_t i, int sign) {
+    if (missing_.empty() || !node_live(i)) return;
+    const NodeClass& c = cls_[i];
+    if (c.dim != GeomDim::curve || !std::isnan(c.u)) return;
+    auto it = missing_.find(c.entity);
+    if (it != missing_.end()) it->second += sign;
+  }
 
   const QuadMesh& m_;
   std::size_t n_nodes_ = 0, n_quads_ = 0, n_lines_ = 0;
@@ -334,112 +336,11 @@ class IndexState {
   std::vector<std::uint8_t> node_deleted_;
   std::vector<std::array<Node, 4>> corners_;
   std::vector<std::uint8_t> quad_deleted_;
+  std::vector<std::vector<std::uint32_t>> quads_at_;
   std::vector<std::array<Node, 2>> line_nodes_;
   std::vector<std::uint8_t> line_deleted_;
   std::size_t node_tags_ = 0, element_tags_ = 0;
-};
-
-// A mesh by tag, as a file holds it: what restoring edits.
-struct TagState {
-  std::unordered_map<std::size_t, LoggedNode> nodes;
-  std::unordered_map<std::size_t, LoggedQuad> quads;
-  std::unordered_map<std::size_t, LoggedLine> lines;
-
-  explicit TagState(const QuadMesh& m) {
-    nodes.reserve(m.n_nodes());
-    quads.reserve(m.n_quads());
-    lines.reserve(m.n_lines());
-    for (std::size_t i = 0; i < m.node_capacity(); ++i) {
-      const Node v(static_cast<std::uint32_t>(i));
-      if (!m.is_deleted(v)) nodes[m.tag(v)] = LoggedNode{m.position(v), m.classification(v)};
-    }
-    for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
-      const Quad q(static_cast<std::uint32_t>(i));
-      if (m.is_deleted(q)) continue;
-      LoggedQuad lq;
-      lq.surface = m.surface(q);
-      const std::array<Node, 4> c = m.file_corners(q);
-      for (std::size_t k = 0; k < 4; ++k) lq.nodes[k] = m.tag(c[k]);
-      quads[m.tag(q)] = lq;
-    }
-    for (std::size_t i = 0; i < m.line_capacity(); ++i) {
-      const Line l(static_cast<std::uint32_t>(i));
-      if (m.is_deleted(l)) continue;
-      const auto ends = m.line_nodes(l);
-      lines[m.tag(l)] = LoggedLine{m.curve(l), {m.tag(ends[0]), m.tag(ends[1])}};
-    }
-  }
-
-  // Undoes one pass: every entry must find what the pass left, then gets what the pass found.
-  void undo(const LogPass& p, const std::string& log_name, const std::string& mesh_name) {
-    auto mismatch = [&](const char* what, std::size_t tag) {
-      return LogError(fmt::format("{} does not apply to {}: its {} {} is not as pass {} of the log left it", log_name, mesh_name,
-                                  what, tag, p.number));
-    };
-    apply(nodes, p.nodes, [&](std::size_t t) { return mismatch("node", t); });
-    apply(quads, p.quads, [&](std::size_t t) { return mismatch("quad", t); });
-    apply(lines, p.lines, [&](std::size_t t) { return mismatch("line element", t); });
-  }
-
-  template <class T, class Err>
-  static void apply(std::unordered_map<std::size_t, T>& state, const std::vector<LogChange<T>>& changes, Err err) {
-    for (const LogChange<T>& c : changes) {
-      auto it = state.find(c.tag);
-      const bool has = it != state.end();
-      if (has != c.after.has_value() || (has && !same(it->second, *c.after))) throw err(c.tag);
-    }
-    for (const LogChange<T>& c : changes) {
-      if (c.before) state.insert_or_assign(c.tag, *c.before);
-      else state.erase(c.tag);
-    }
-  }
-
-  // The state as a mesh (for writing); refuses references to nodes that are not there.
-  QuadMesh build(const std::string& log_name) const {
-    QuadMesh out;
-    std::vector<std::size_t> tags;
-    tags.reserve(nodes.size());
-    for (const auto& [t, n] : nodes) tags.push_back(t);
-    std::sort(tags.begin(), tags.end());
-    std::unordered_map<std::size_t, Node> to;
-    to.reserve(tags.size());
-    std::size_t max_node = 0, max_element = 0;
-    for (std::size_t t : tags) {
-      const LoggedNode& n = nodes.at(t);
-      to[t] = out.add_node(n.pos, t, n.cls);
-      max_node = std::max(max_node, t);
-    }
-    auto node = [&](std::size_t t, const char* what, std::size_t owner) {
-      auto it = to.find(t);
-      if (it == to.end())
-        throw LogError(fmt::format("{} is inconsistent: restored {} {} uses node {}, which does not exist", log_name, what, owner, t));
-      return it->second;
-    };
-    std::vector<std::size_t> etags;
-    for (const auto& [t, q] : quads) etags.push_back(t);
-    std::sort(etags.begin(), etags.end());
-    for (std::size_t t : etags) {
-      const LoggedQuad& q = quads.at(t);
-      std::array<Node, 4> c;
-      for (std::size_t k = 0; k < 4; ++k) c[k] = node(q.nodes[k], "quad", t);
-      out.add_quad(c, q.surface, t);
-      max_element = std::max(max_element, t);
-    }
-    etags.clear();
-    for (const auto& [t, l] : lines) {
-      if (quads.count(t))
-        throw LogError(fmt::format("{} is inconsistent: element tag {} is both a quad and a line element", log_name, t));
-      etags.push_back(t);
-    }
-    std::sort(etags.begin(), etags.end());
-    for (std::size_t t : etags) {
-      const LoggedLine& l = lines.at(t);
-      out.add_line(node(l.nodes[0], "line element", t), node(l.nodes[1], "line element", t), l.curve, t);
-      max_element = std::max(max_element, t);
-    }
-    out.raw_set_high_water(max_node, max_element);
-    return out;
-  }
+  std::map<int, long> missing_;
 };
 
 template <class T>
@@ -460,12 +361,247 @@ void verify_chain(const MshDocument& back, const QLog& log) {
   }
 }
 
+// Union-find over the entities of one group (keys: kind and index).
+class Parts {
+ public:
+  int id(int kind, std::size_t index) {
+    const std::uint64_t key = (static_cast<std::uint64_t>(kind) << 40) | index;
+    auto [it, fresh] = ids_.emplace(key, static_cast<int>(parent_.size()));
+    if (fresh) parent_.push_back(it->second);
+    return it->second;
+  }
+  int root(int x) {
+    while (parent_[static_cast<std::size_t>(x)] != x) {
+      parent_[static_cast<std::size_t>(x)] = parent_[static_cast<std::size_t>(parent_[static_cast<std::size_t>(x)])];
+      x = parent_[static_cast<std::size_t>(x)];
+    }
+    return x;
+  }
+  void join(int a, int b) {
+    a = root(a);
+    b = root(b);
+    if (a != b) parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+
+ private:
+  std::unordered_map<std::uint64_t, int> ids_;
+  std::vector<int> parent_;
+};
+
+enum EntityKind : int { node_kind = 0, quad_kind = 1, line_kind = 2 };
+
+// The net change of the journal records [s, e), the state `st` being the state after them; on
+// return `st` is the state before them. The change is split into its independent parts (changes
+// that share no node, quad or line element, nor a node among the corners of a quad or the ends
+// of a line element either changes), appended to `out` in a fixed order (by their first entity:
+// nodes, quads, lines, by tag).
+void record_group(IndexState& st, const std::vector<EditRecord>& records, std::size_t s, std::size_t e,
+                  std::vector<LogGroup>& out) {
+  std::set<std::size_t> tn, tq, tl;  // touched indices
+  for (std::size_t r = s; r < e; ++r) {
+    const EditRecord& rec = records[r];
+    switch (rec.kind) {
+      case EditRecord::Kind::add_node:
+      case EditRecord::Kind::delete_node:
+      case EditRecord::Kind::move_node:
+      case EditRecord::Kind::set_class: tn.insert(rec.index); break;
+      case EditRecord::Kind::add_quad:
+      case EditRecord::Kind::delete_quad:
+      case EditRecord::Kind::set_corners: tq.insert(rec.index); break;
+      case EditRecord::Kind::add_line:
+      case EditRecord::Kind::delete_line:
+      case EditRecord::Kind::set_line_nodes: tl.insert(rec.index); break;
+    }
+  }
+  if (tn.empty() && tq.empty() && tl.empty()) return;
+
+  const std::set<int> par_after = st.parametric();
+  std::map<std::size_t, std::optional<LoggedNode>> node_after;
+  std::map<std::size_t, std::optional<LoggedQuad>> quad_after;
+  std::map<std::size_t, std::optional<LoggedLine>> line_after;
+  std::map<std::size_t, std::array<Node, 4>> corners_after;
+  std::map<std::size_t, std::array<Node, 2>> ends_after;
+  std::map<std::size_t, std::vector<std::size_t>> quads_at;  // live quads at each touched node
+  for (std::size_t i : tn) {
+    node_after[i] = st.node(i, par_after);
+    std::vector<std::size_t>& at = quads_at[i];
+    st.for_each_live_quad_at(i, [&](std::size_t q) { at.push_back(q); });
+  }
+  for (std::size_t i : tq) {
+    quad_after[i] = st.quad(i);
+    corners_after[i] = st.corner_indices(i);
+  }
+  for (std::size_t i : tl) {
+    line_after[i] = st.line(i);
+    ends_after[i] = st.line_indices(i);
+  }
+  for (std::size_t r = e; r-- > s;) st.undo(records[r]);
+  const std::set<int> par_before = st.parametric();
+
+  // A curve that stops (or starts) being written with parameters changes every node on it, and
+  // the change is one: the file writes the curve's parameters only when every node has one.
+  const bool flip = par_before != par_after;
+  if (flip) {
+    std::set<int> flipped;
+    std::set_symmetric_difference(par_before.begin(), par_before.end(), par_after.begin(), par_after.end(),
+                                  std::inserter(flipped, flipped.end()));
+    for (std::size_t i = 0; i < st.node_count(); ++i) {
+      const NodeClass& c = st.raw_class(i);
+      if (tn.count(i) || c.dim != GeomDim::curve || !flipped.count(c.entity)) continue;
+      if (!st.node_live(i)) continue;
+      tn.insert(i);
+      node_after[i] = st.node(i, par_after);  // untouched: only its parameter's fate changes
+    }
+  }
+
+  std::vector<LogChange<LoggedNode>> nodes;
+  std::vector<std::size_t> node_index;
+  std::vector<LogChange<LoggedQuad>> quads;
+  std::vector<std::size_t> quad_index;
+  std::vector<LogChange<LoggedLine>> lines;
+  std::vector<std::size_t> line_index;
+  for (std::size_t i : tn) {
+    LogChange<LoggedNode> c;
+    c.tag = st.node_tag(i);
+    c.before = st.node(i, par_before);
+    c.after = node_after[i];
+    if (same(c.before, c.after)) continue;
+    nodes.push_back(c);
+    node_index.push_back(i);
+  }
+  std::set<std::size_t> changed_quads;
+  for (std::size_t i : tq) {
+    LogChange<LoggedQuad> c;
+    c.tag = st.quad_tag(i);
+    c.before = st.quad(i);
+    c.after = quad_after[i];
+    if (same(c.before, c.after)) continue;
+    quads.push_back(c);
+    quad_index.push_back(i);
+    changed_quads.insert(i);
+  }
+  for (std::size_t i : tl) {
+    LogChange<LoggedLine> c;
+    c.tag = st.line_tag(i);
+    c.before = st.line(i);
+    c.after = line_after[i];
+    if (same(c.before, c.after)) continue;
+    lines.push_back(c);
+    line_index.push_back(i);
+  }
+  if (nodes.empty() && quads.empty() && lines.empty()) return;
+
+  // Parts: a changed quad or line element joins its corners or ends, before and after. A changed
+  // node's footprint is the unchanged quads around it; it does not join them (two parts may move
+  // corners of one quad: a region restore checks such quads when it undoes one part of the two).
+  Parts parts;
+  std::vector<std::vector<std::size_t>> footprint(nodes.size());
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    parts.id(node_kind, node_index[k]);
+    auto it = quads_at.find(node_index[k]);
+    if (it == quads_at.end()) continue;  // a node of a flipped curve: its position does not change
+    for (std::size_t q : it->second)
+      if (!changed_quads.count(q)) footprint[k].push_back(q);
+  }
+  for (std::size_t k = 0; k < quads.size(); ++k) {
+    const std::size_t i = quad_index[k];
+    const int me = parts.id(quad_kind, i);
+    for (Node v : corners_after[i]) parts.join(me, parts.id(node_kind, v.idx()));
+    for (Node v : st.corner_indices(i)) parts.join(me, parts.id(node_kind, v.idx()));
+  }
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const std::size_t i = line_index[k];
+    const int me = parts.id(line_kind, i);
+    for (Node v : ends_after[i]) parts.join(me, parts.id(node_kind, v.idx()));
+    for (Node v : st.line_indices(i)) parts.join(me, parts.id(node_kind, v.idx()));
+  }
+  if (flip) {
+    // One part: the parameters of a curve come and go together.
+    int first = -1;
+    for (std::size_t k = 0; k < nodes.size(); ++k) {
+      const int me = parts.id(node_kind, node_index[k]);
+      if (first < 0) first = me;
+      else parts.join(first, me);
+    }
+    for (std::size_t k = 0; k < quads.size(); ++k) parts.join(first < 0 ? (first = parts.id(quad_kind, quad_index[k])) : first, parts.id(quad_kind, quad_index[k]));
+    for (std::size_t k = 0; k < lines.size(); ++k) parts.join(first < 0 ? (first = parts.id(line_kind, line_index[k])) : first, parts.id(line_kind, line_index[k]));
+  }
+
+  // Parts in a fixed order: the order their first change has in (nodes, quads, lines) by tag.
+  struct Entry {
+    int kind;
+    std::size_t tag, k;
+  };
+  std::vector<Entry> entries;
+  for (std::size_t k = 0; k < nodes.size(); ++k) entries.push_back({node_kind, nodes[k].tag, k});
+  for (std::size_t k = 0; k < quads.size(); ++k) entries.push_back({quad_kind, quads[k].tag, k});
+  for (std::size_t k = 0; k < lines.size(); ++k) entries.push_back({line_kind, lines[k].tag, k});
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return a.kind != b.kind ? a.kind < b.kind : a.tag < b.tag;
+  });
+  std::map<int, std::size_t> part_of_root;  // root -> index in out
+  const std::size_t first_out = out.size();
+  for (const Entry& en : entries) {
+    const std::size_t index = en.kind == node_kind ? node_index[en.k] : en.kind == quad_kind ? quad_index[en.k] : line_index[en.k];
+    const int r = parts.root(parts.id(en.kind, index));
+    auto [it, fresh] = part_of_root.emplace(r, out.size());
+    if (fresh) out.emplace_back();
+    LogGroup& g = out[it->second];
+    if (en.kind == node_kind) {
+      g.nodes.push_back(nodes[en.k]);
+      for (std::size_t q : footprint[en.k]) g.footprint.push_back(st.quad_tag(q));
+    } else if (en.kind == quad_kind) {
+      g.quads.push_back(quads[en.k]);
+    } else {
+      g.lines.push_back(lines[en.k]);
+    }
+  }
+  for (std::size_t k = first_out; k < out.size(); ++k) {
+    std::vector<std::size_t>& f = out[k].footprint;
+    std::sort(f.begin(), f.end());
+    f.erase(std::unique(f.begin(), f.end()), f.end());
+  }
+}
+
 }  // namespace
+
+std::size_t group_count(const QLog& log) {
+  std::size_t n = 0;
+  for (const LogPass& p : log.passes) n += p.groups.size();
+  return n;
+}
 
 // ================================================================================== recording
 
 LogRecorder::LogRecorder(const MshDocument& doc, const Journal& journal)
     : start_(journal.mark()), original_(fingerprint(doc)), frame_(frame_of(doc)) {}
+
+LogRecorder::LogRecorder(MshDocument& doc, const Journal& journal, const QLog& chain, const std::string& mesh_name,
+                         const std::string& log_name)
+    : start_(journal.mark()) {
+  if (chain.version < 2)
+    throw LogError(fmt::format("{} is a version {} log: it cannot be continued (restore {} with it first, or coarsen the "
+                               "original again)",
+                               log_name, chain.version, mesh_name));
+  const std::optional<int> state = log_state(chain, fingerprint(doc));
+  if (!state)
+    throw LogError(fmt::format("{} does not belong to {}: the log's last mesh has fingerprint {}, {} has {}", log_name,
+                               mesh_name, chain.undoes.substr(0, 16), mesh_name, fingerprint(doc).substr(0, 16)));
+  chain_ = chain;
+  chain_.passes.resize(static_cast<std::size_t>(*state));
+  frame_ = chain.frame;
+  original_ = *state == 0 ? chain.restores : chain_.passes.back().after;
+  // The state the run starts from, in the chain's terms (its frame), must be the chain's.
+  if (fingerprint(document_of(frame_, TagState(doc.mesh).build(log_name))) != original_)
+    throw LogError(fmt::format("{} does not describe {} in the terms of its original (its frame): it cannot be continued",
+                               log_name, mesh_name));
+  std::size_t node_marks = doc.mesh.max_node_tag(), element_marks = doc.mesh.max_element_tag();
+  for (const LogPass& p : chain_.passes) {
+    node_marks = std::max({node_marks, p.node_tags_before, p.node_tags_after});
+    element_marks = std::max({element_marks, p.element_tags_before, p.element_tags_after});
+  }
+  doc.mesh.raw_set_high_water(node_marks, element_marks);
+}
 
 QLog LogRecorder::finish(const MshDocument& doc, const Journal& journal, const std::vector<PassMark>& marks,
                          std::string_view written, int written_format) const {
@@ -473,44 +609,36 @@ QLog LogRecorder::finish(const MshDocument& doc, const Journal& journal, const s
   const std::vector<EditRecord>& records = journal.records();
   const std::size_t end = records.size();
   std::size_t previous = start_;
-  for (const PassMark& pm : marks) {
+  for (std::size_t p = 0; p < marks.size(); ++p) {
+    const PassMark& pm = marks[p];
     if (pm.journal_mark < previous || pm.journal_mark > end)
       throw Error(ExitCode::internal, "pass marks are not in journal order");
     previous = pm.journal_mark;
+    const std::size_t pass_end = p + 1 < marks.size() ? marks[p + 1].journal_mark : end;
+    std::size_t g_previous = pm.journal_mark;
+    for (std::size_t g : pm.group_marks) {
+      if (g < g_previous || g > pass_end) throw Error(ExitCode::internal, "group marks are not in journal order within their pass");
+      g_previous = g;
+    }
   }
   if (marks.empty() && end != start_) throw Error(ExitCode::internal, "the journal has edits outside any pass");
 
-  QLog log;
+  QLog log = chain_;
+  log.version = QLog::format_version;
   log.output_format = written_format;
   log.frame = frame_;
+  const std::size_t earlier = log.passes.size();
   const std::size_t n_passes = marks.size();
-  log.passes.resize(n_passes);
+  std::vector<LogPass> passes(n_passes);
   std::vector<std::string> fps(n_passes + 1);
-  fps[n_passes] = fingerprint(doc);
 
-  IndexState st(doc.mesh);
-  auto classes = [&](auto f) { st.for_each_live_class(f); };
+  IndexState st(doc.mesh, frame_);
+  fps[n_passes] = fingerprint(document_of(frame_, st.build()));
   for (std::size_t p = n_passes; p-- > 0;) {
     const std::size_t s = p == 0 ? start_ : marks[p].journal_mark;
     const std::size_t e = p + 1 < n_passes ? marks[p + 1].journal_mark : end;
-    std::set<std::size_t> tn, tq, tl;  // touched indices
-    for (std::size_t r = s; r < e; ++r) {
-      const EditRecord& rec = records[r];
-      switch (rec.kind) {
-        case EditRecord::Kind::add_node:
-        case EditRecord::Kind::delete_node:
-        case EditRecord::Kind::move_node:
-        case EditRecord::Kind::set_class: tn.insert(rec.index); break;
-        case EditRecord::Kind::add_quad:
-        case EditRecord::Kind::delete_quad:
-        case EditRecord::Kind::set_corners: tq.insert(rec.index); break;
-        case EditRecord::Kind::add_line:
-        case EditRecord::Kind::delete_line:
-        case EditRecord::Kind::set_line_nodes: tl.insert(rec.index); break;
-      }
-    }
-    LogPass& lp = log.passes[p];
-    lp.number = static_cast<int>(p + 1);
+    LogPass& lp = passes[p];
+    lp.number = static_cast<int>(earlier + p + 1);
     lp.removed = marks[p].removed;
     lp.lassos = marks[p].lassos;
     lp.edge_swaps = marks[p].edge_swaps;
@@ -518,71 +646,38 @@ QLog LogRecorder::finish(const MshDocument& doc, const Journal& journal, const s
     lp.templates = marks[p].templates;
     lp.node_tags_after = st.node_tags();
     lp.element_tags_after = st.element_tags();
-
-    const std::set<int> par_after = parametric_curves(log.frame, classes);
-    std::map<std::size_t, std::optional<LoggedNode>> node_after;
-    std::map<std::size_t, std::optional<LoggedQuad>> quad_after;
-    std::map<std::size_t, std::optional<LoggedLine>> line_after;
-    for (std::size_t i : tn) node_after[i] = st.node(i, par_after);
-    for (std::size_t i : tq) quad_after[i] = st.quad(i);
-    for (std::size_t i : tl) line_after[i] = st.line(i);
-    for (std::size_t r = e; r-- > s;) st.undo(records[r]);
-    const std::set<int> par_before = parametric_curves(log.frame, classes);
-
-    // A curve that stops (or starts) being written with parameters changes every node on it.
-    if (par_before != par_after) {
-      std::set<int> flipped;
-      std::set_symmetric_difference(par_before.begin(), par_before.end(), par_after.begin(), par_after.end(),
-                                    std::inserter(flipped, flipped.end()));
-      for (std::size_t i = 0; i < st.node_count(); ++i) {
-        const NodeClass& c = st.raw_class(i);
-        if (tn.count(i) || c.dim != GeomDim::curve || !flipped.count(c.entity)) continue;
-        if (!st.node_live(i)) continue;
-        tn.insert(i);
-        node_after[i] = st.node(i, par_after);  // untouched by the pass: only its parameter's fate changes
-      }
-    }
-    for (std::size_t i : tn) {
-      LogChange<LoggedNode> c;
-      c.tag = st.node_tag(i);
-      c.before = st.node(i, par_before);
-      c.after = node_after[i];
-      if (!same(c.before, c.after)) lp.nodes.push_back(c);
-    }
-    for (std::size_t i : tq) {
-      LogChange<LoggedQuad> c;
-      c.tag = st.quad_tag(i);
-      c.before = st.quad(i);
-      c.after = quad_after[i];
-      if (!same(c.before, c.after)) lp.quads.push_back(c);
-    }
-    for (std::size_t i : tl) {
-      LogChange<LoggedLine> c;
-      c.tag = st.line_tag(i);
-      c.before = st.line(i);
-      c.after = line_after[i];
-      if (!same(c.before, c.after)) lp.lines.push_back(c);
-    }
-    sort_changes(lp.nodes);
-    sort_changes(lp.quads);
-    sort_changes(lp.lines);
+    // The pass's groups: from each group mark to the next; records before the first mark are a
+    // group of their own.
+    std::vector<std::size_t> bounds{s};
+    for (std::size_t g : marks[p].group_marks)
+      if (g > bounds.back() && g < e) bounds.push_back(g);
+    std::vector<std::vector<LogGroup>> groups(bounds.size());
+    for (std::size_t k = bounds.size(); k-- > 0;)
+      record_group(st, records, bounds[k], k + 1 < bounds.size() ? bounds[k + 1] : e, groups[k]);
+    for (auto& g : groups)
+      for (LogGroup& part : g) lp.groups.push_back(std::move(part));
     lp.node_tags_before = st.node_tags();
     lp.element_tags_before = st.element_tags();
-    fps[p] = fingerprint(document_of(log.frame, st.build()));
+    fps[p] = fingerprint(document_of(frame_, st.build()));
   }
   if (fps[0] != original_)
     throw Error(ExitCode::internal, "the edit journal does not lead back to the input mesh; no log written");
+  std::size_t number = group_count(log);
   for (std::size_t p = 0; p < n_passes; ++p) {
-    log.passes[p].before = fps[p];
-    log.passes[p].after = fps[p + 1];
+    passes[p].before = fps[p];
+    passes[p].after = fps[p + 1];
+    for (LogGroup& g : passes[p].groups) g.number = ++number;
+    log.passes.push_back(std::move(passes[p]));
   }
-  log.restores = fps[0];
+  if (earlier == 0 && chain_.restores.empty()) log.restores = fps[0];
 
   // The file as it will be read back, and the whole log through its own text, checked end to end.
   const MshDocument back = to_document(parse_msh(written, "the coarsened mesh"), "the coarsened mesh");
   log.undoes = fingerprint(back);
   const QLog reread = parse_log(format_log(log), "the new log");
   verify_chain(back, reread);
+  if (!reread.passes.empty() && reread.passes.front().before != log.restores)
+    throw Error(ExitCode::internal, "the chained log does not start from the mesh it restores; no log written");
   return log;
 }
 
@@ -640,6 +735,30 @@ void put(Out& o, const std::optional<LoggedLine>& l) {
   else fmt::format_to(std::back_inserter(o), "{},{}", l->nodes[0], l->nodes[1]);
 }
 
+void put_changes(Out& o, const LogGroup& g) {
+  for (const auto& c : g.nodes) {
+    fmt::format_to(std::back_inserter(o), "N {} ", c.tag);
+    put(o, c.before);
+    o += ' ';
+    put(o, c.after);
+    o += '\n';
+  }
+  for (const auto& c : g.quads) {
+    fmt::format_to(std::back_inserter(o), "Q {} {} ", c.tag, (c.before ? c.before : c.after)->surface);
+    put(o, c.before);
+    o += ' ';
+    put(o, c.after);
+    o += '\n';
+  }
+  for (const auto& c : g.lines) {
+    fmt::format_to(std::back_inserter(o), "L {} {} ", c.tag, (c.before ? c.before : c.after)->curve);
+    put(o, c.before);
+    o += ' ';
+    put(o, c.after);
+    o += '\n';
+  }
+}
+
 const char* format_name(int version) { return version == 2 ? "msh22" : "msh41"; }
 
 }  // namespace
@@ -647,9 +766,10 @@ const char* format_name(int version) { return version == 2 ? "msh22" : "msh41"; 
 std::string format_log(const QLog& log) {
   Out o;
   std::size_t estimate = 4096;
-  for (const LogPass& p : log.passes) estimate += 130 * p.nodes.size() + 60 * (p.quads.size() + p.lines.size()) + 300;
+  for (const LogPass& p : log.passes)
+    for (const LogGroup& g : p.groups) estimate += 130 * g.nodes.size() + 60 * (g.quads.size() + g.lines.size()) + 12 * g.footprint.size() + 60;
   o.reserve(estimate);
-  fmt::format_to(std::back_inserter(o), "quadlasso-qlog {}\n", QLog::format_version);
+  fmt::format_to(std::back_inserter(o), "quadlasso-qlog {}\n", log.version == 1 ? 1 : QLog::format_version);
   fmt::format_to(std::back_inserter(o), "undoes {}\nrestores {}\npasses {}\noutput-format {}\n", log.undoes, log.restores,
                  log.passes.size(), format_name(log.output_format));
 
@@ -695,28 +815,27 @@ std::string format_log(const QLog& log) {
                    p.element_tags_after);
     fmt::format_to(std::back_inserter(o), "ops removed={} lassos={} edge-swaps={} face-opens={} templates={}\n", p.removed,
                    p.lassos, p.edge_swaps, p.face_opens, p.templates);
-    for (const auto& c : p.nodes) {
-      fmt::format_to(std::back_inserter(o), "N {} ", c.tag);
-      put(o, c.before);
-      o += ' ';
-      put(o, c.after);
-      o += '\n';
+    if (log.version == 1) {
+      // Version 1: the pass's one net change, without a group line or a footprint.
+      std::size_t n = 0, q = 0, l = 0;
+      for (const LogGroup& g : p.groups) {
+        put_changes(o, g);
+        n += g.nodes.size();
+        q += g.quads.size();
+        l += g.lines.size();
+      }
+      fmt::format_to(std::back_inserter(o), "end-pass {} {} {} {}\n", p.number, n, q, l);
+      continue;
     }
-    for (const auto& c : p.quads) {
-      fmt::format_to(std::back_inserter(o), "Q {} {} ", c.tag, (c.before ? c.before : c.after)->surface);
-      put(o, c.before);
-      o += ' ';
-      put(o, c.after);
+    for (const LogGroup& g : p.groups) {
+      fmt::format_to(std::back_inserter(o), "group {}\n", g.number);
+      put_changes(o, g);
+      o += "F ";
+      put_list(o, g.footprint);
       o += '\n';
+      fmt::format_to(std::back_inserter(o), "end-group {} {} {} {}\n", g.number, g.nodes.size(), g.quads.size(), g.lines.size());
     }
-    for (const auto& c : p.lines) {
-      fmt::format_to(std::back_inserter(o), "L {} {} ", c.tag, (c.before ? c.before : c.after)->curve);
-      put(o, c.before);
-      o += ' ';
-      put(o, c.after);
-      o += '\n';
-    }
-    fmt::format_to(std::back_inserter(o), "end-pass {} {} {} {}\n", p.number, p.nodes.size(), p.quads.size(), p.lines.size());
+    fmt::format_to(std::back_inserter(o), "end-pass {} {}\n", p.number, p.groups.size());
   }
   o += "end\n";
   const std::string sum = sha256_hex(o);
@@ -893,6 +1012,47 @@ void check_order(const std::vector<LogChange<T>>& v, const Parser& p, const char
   if (v.size() >= 2 && v[v.size() - 2].tag >= v.back().tag) p.fail(fmt::format("{} changes are not in increasing tag order", what));
 }
 
+// N, Q and L lines into `g`, each kind in increasing tag order; returns the first other line.
+const std::vector<std::string_view>& parse_changes(Parser& p, LogGroup& g) {
+  int kind = 0;  // N, then Q, then L
+  while (true) {
+    const auto& t = p.next();
+    if (t[0] == "N") {
+      p.expect(t, "N", 4);
+      if (kind > 0) p.fail("a node change after the quad or line changes");
+      LogChange<LoggedNode> c;
+      c.tag = p.tag(t[1]);
+      c.before = p.node(t[2]);
+      c.after = p.node(t[3]);
+      g.nodes.push_back(std::move(c));
+      check_order(g.nodes, p, "node");
+    } else if (t[0] == "Q") {
+      p.expect(t, "Q", 5);
+      if (kind > 1) p.fail("a quad change after the line changes");
+      kind = 1;
+      LogChange<LoggedQuad> c;
+      c.tag = p.tag(t[1]);
+      const int surface = p.integer<int>(t[2]);
+      c.before = p.quad(t[3], surface);
+      c.after = p.quad(t[4], surface);
+      g.quads.push_back(std::move(c));
+      check_order(g.quads, p, "quad");
+    } else if (t[0] == "L") {
+      p.expect(t, "L", 5);
+      kind = 2;
+      LogChange<LoggedLine> c;
+      c.tag = p.tag(t[1]);
+      const int curve = p.integer<int>(t[2]);
+      c.before = p.line(t[3], curve);
+      c.after = p.line(t[4], curve);
+      g.lines.push_back(std::move(c));
+      check_order(g.lines, p, "line");
+    } else {
+      return t;
+    }
+  }
+}
+
 }  // namespace
 
 QLog parse_log(std::string_view text, const std::string& name) {
@@ -920,8 +1080,10 @@ QLog parse_log(std::string_view text, const std::string& name) {
     const auto& t = p.next();
     p.expect(t, "quadlasso-qlog", 2);
     const int v = p.integer<int>(t[1]);
-    if (v != QLog::format_version)
-      throw LogError(fmt::format("{} is a version {} coarsening log; this quadlasso reads version {}", name, v, QLog::format_version));
+    if (v != 1 && v != QLog::format_version)
+      throw LogError(fmt::format("{} is a version {} coarsening log; this quadlasso reads versions 1 and {}", name, v,
+                                 QLog::format_version));
+    log.version = v;
   }
   {
     const auto& t = p.next();
@@ -1007,6 +1169,7 @@ QLog parse_log(std::string_view text, const std::string& name) {
     }
   }
 
+  std::size_t groups = 0;
   for (std::size_t k = 0; k < n_passes; ++k) {
     LogPass lp;
     {
@@ -1036,40 +1199,44 @@ QLog parse_log(std::string_view text, const std::string& name) {
         *fields[i] = p.count(t[1 + i].substr(key.size()));
       }
     }
-    while (true) {
-      const auto& t = p.next();
-      if (t[0] == "N") {
-        p.expect(t, "N", 4);
-        LogChange<LoggedNode> c;
-        c.tag = p.tag(t[1]);
-        c.before = p.node(t[2]);
-        c.after = p.node(t[3]);
-        lp.nodes.push_back(std::move(c));
-        check_order(lp.nodes, p, "node");
-      } else if (t[0] == "Q") {
-        p.expect(t, "Q", 5);
-        LogChange<LoggedQuad> c;
-        c.tag = p.tag(t[1]);
-        const int surface = p.integer<int>(t[2]);
-        c.before = p.quad(t[3], surface);
-        c.after = p.quad(t[4], surface);
-        lp.quads.push_back(std::move(c));
-        check_order(lp.quads, p, "quad");
-      } else if (t[0] == "L") {
-        p.expect(t, "L", 5);
-        LogChange<LoggedLine> c;
-        c.tag = p.tag(t[1]);
-        const int curve = p.integer<int>(t[2]);
-        c.before = p.line(t[3], curve);
-        c.after = p.line(t[4], curve);
-        lp.lines.push_back(std::move(c));
-        check_order(lp.lines, p, "line");
-      } else {
-        p.expect(t, "end-pass", 5);
-        if (p.integer<int>(t[1]) != lp.number) p.fail("end-pass closes another pass");
-        if (p.count(t[2]) != lp.nodes.size() || p.count(t[3]) != lp.quads.size() || p.count(t[4]) != lp.lines.size())
-          p.fail(fmt::format("pass {}'s change counts do not match its entries", lp.number));
-        break;
+    if (log.version == 1) {
+      // The pass's one net change: a group without a number or a footprint.
+      LogGroup g;
+      const auto& t = parse_changes(p, g);
+      p.expect(t, "end-pass", 5);
+      if (p.integer<int>(t[1]) != lp.number) p.fail("end-pass closes another pass");
+      if (p.count(t[2]) != g.nodes.size() || p.count(t[3]) != g.quads.size() || p.count(t[4]) != g.lines.size())
+        p.fail(fmt::format("pass {}'s change counts do not match its entries", lp.number));
+      lp.groups.push_back(std::move(g));
+    } else {
+      while (true) {
+        const auto& t = p.next();
+        if (t[0] == "end-pass") {
+          p.expect(t, "end-pass", 3);
+          if (p.integer<int>(t[1]) != lp.number) p.fail("end-pass closes another pass");
+          if (p.count(t[2]) != lp.groups.size()) p.fail(fmt::format("pass {}'s group count does not match its groups", lp.number));
+          break;
+        }
+        p.expect(t, "group", 2);
+        LogGroup g;
+        g.number = p.integer<std::size_t>(t[1], 1);
+        if (g.number != ++groups) p.fail(fmt::format("group {} where group {} was expected", g.number, groups));
+        {
+          const auto& ft = parse_changes(p, g);
+          p.expect(ft, "F", 2);
+          g.footprint = p.list<std::size_t>(ft[1]);
+          for (std::size_t i = 0; i < g.footprint.size(); ++i) {
+            if (g.footprint[i] == 0) p.fail("a footprint quad tag is zero");
+            if (i > 0 && g.footprint[i] <= g.footprint[i - 1]) p.fail("a group's footprint is not in increasing tag order");
+          }
+        }
+        const auto& t2 = p.next();
+        p.expect(t2, "end-group", 5);
+        if (p.integer<std::size_t>(t2[1]) != g.number) p.fail("end-group closes another group");
+        if (p.count(t2[2]) != g.nodes.size() || p.count(t2[3]) != g.quads.size() || p.count(t2[4]) != g.lines.size())
+          p.fail(fmt::format("group {}'s change counts do not match its entries", g.number));
+        if (g.nodes.empty() && g.quads.empty() && g.lines.empty()) p.fail(fmt::format("group {} changes nothing", g.number));
+        lp.groups.push_back(std::move(g));
       }
     }
     if (k > 0 && log.passes.back().after != lp.before) p.fail(fmt::format("pass {} does not start where pass {} ended", k + 1, k));

@@ -1,30 +1,43 @@
 #pragma once
 //! \file qlog.h
 //! The coarsening log (`.qlog`): what `quadlasso restore` needs to undo a coarsening run, or its
-//! last passes, exactly — bit for bit, tags included (invariant 4 of the design). The format is
-//! described in docs/qlog.md.
+//! last passes, or the part of it in a region, exactly — bit for bit, tags included (invariant 4
+//! of the design). The format is described in docs/qlog.md.
 //!
 //! A log is relative to files, not to memory: everything in it is identified by Gmsh tags, so it
 //! applies to the coarsened `.msh` as read back from disk (whose nodes and quads sit at other
-//! indices than they did in memory). For each pass it holds the *net* difference between the
-//! mesh before and after the pass: every node, quad and line element the pass touched, with its
-//! state before (or "did not exist") and after (or "gone"). It is computed from the edit journal
-//! (the records between the passes' marks) and the mesh as it is at the end of the run.
+//! indices than they did in memory). It is computed from the edit journal and the mesh as it is
+//! at the end of the run.
+//!
+//! Passes and groups: each pass is a sequence of *groups*, the edit groups of the pass driver
+//! (one pull of a lasso or of a cluster of lassos, or a smoothing), each split further into its
+//! independent parts (changes that share no node, quad or line element, nor a quad whose corners
+//! they move). For each group the log holds the *net* difference between the mesh before and
+//! after it: every node, quad and line element the group changed, with its state before (or
+//! "did not exist") and after (or "gone"), and its *footprint*: the quads it did not change but
+//! whose corners it moved. Undoing a pass undoes its groups, last first; a region restore
+//! (history/region_restore.h) undoes the groups that meet a region and every later group that
+//! depends on them.
 //!
 //! Besides the passes a log holds the rest of the document (entities, physical groups, point
 //! elements, element-block order, curve end points), as it was when coarsening began: a
 //! coarsened file may list entities the original did not (derived ones) or lose a block, and the
 //! restored file must be the original one all the same.
 //!
+//! Chains: a coarsening run on a mesh that a log already describes (a partly restored mesh and
+//! the rest log of its region restore, or any coarsened mesh and its log) may continue that log:
+//! the new log holds the earlier passes, then the new run's, so one log leads back from the last
+//! mesh to the first (LogRecorder's chained constructor).
+//!
 //! Views and raw sections (msh_convert.h) are not part of the log: fingerprints leave them out,
 //! and `restore` writes the input's through, leaving out the views that do not fit the result.
 //!
-//! Fingerprints: the SHA-256 of the msh 4.1 text `format_document` gives for a document's mesh. Reading
-//! a file written by quadlasso and writing it again reproduces it, so a file's fingerprint and
-//! the fingerprint of the in-memory document that was written are the same. A log records the
-//! fingerprint of the mesh it undoes (the coarsened file as read back), of the mesh it restores
-//! (the input), and of the mesh before and after each pass; `restore` refuses a mesh whose
-//! fingerprint is none of them, and checks its own result against the recorded one.
+//! Fingerprints: the SHA-256 of the msh 4.1 text `format_document` gives for a document's mesh
+//! (views and raw sections left out). Reading a file written by quadlasso and writing it again reproduces it, so a file's
+//! fingerprint and the fingerprint of the in-memory document that was written are the same. A
+//! log records the fingerprint of the mesh it undoes (the coarsened file as read back), of the
+//! mesh it restores (the input), and of the mesh before and after each pass; `restore` refuses a
+//! mesh whose fingerprint is none of them, and checks its own result against the recorded one.
 //!
 //! Integrity: the last line is the SHA-256 of every byte before it, so a truncated or damaged log
 //! is refused before anything in it is used; the parser then still checks every field, and
@@ -85,6 +98,20 @@ struct LogChange {
 struct PassMark {
   std::size_t journal_mark = 0;  //!< journal position at the start of the pass
   std::size_t removed = 0, lassos = 0, edge_swaps = 0, face_opens = 0, templates = 0;
+  //! Journal positions where the pass's edit groups start (PassReport::group_marks). Records
+  //! of the pass before the first one form a group of their own; no marks: the pass is one group.
+  std::vector<std::size_t> group_marks;
+};
+
+//! One group's net change (see the file comment). Its parts touch nothing in common with any
+//! other group of the same pass.
+struct LogGroup {
+  std::size_t number = 0;                    //!< 1-based, in journal order over the whole log
+  std::vector<LogChange<LoggedNode>> nodes;  //!< sorted by tag
+  std::vector<LogChange<LoggedQuad>> quads;  //!< sorted by tag
+  std::vector<LogChange<LoggedLine>> lines;  //!< sorted by tag
+  //! Tags of the quads the group did not change but whose corners it moved, sorted.
+  std::vector<std::size_t> footprint;
 };
 
 struct LogPass {
@@ -92,11 +119,10 @@ struct LogPass {
   std::string before, after;  //!< fingerprints of the mesh before and after the pass
   //! Tag high-water marks (new tags are allocated above them) before and after the pass.
   std::size_t node_tags_before = 0, element_tags_before = 0, node_tags_after = 0, element_tags_after = 0;
-  //! What the pass did (for people; restoring does not need it).
+  //! What the pass did (for people; restoring does not need it). After a region restore,
+  //! `removed` counts what the pass's remaining groups remove.
   std::size_t removed = 0, lassos = 0, edge_swaps = 0, face_opens = 0, templates = 0;
-  std::vector<LogChange<LoggedNode>> nodes;  //!< sorted by tag
-  std::vector<LogChange<LoggedQuad>> quads;  //!< sorted by tag
-  std::vector<LogChange<LoggedLine>> lines;  //!< sorted by tag
+  std::vector<LogGroup> groups;  //!< in journal order
 };
 
 //! The document apart from its mesh, as it was when coarsening began.
@@ -109,7 +135,11 @@ struct LogFrame {
 };
 
 struct QLog {
-  static constexpr int format_version = 1;
+  static constexpr int format_version = 2;
+  //! The version the log was read in. Version 1 logs (one net change per pass, no groups or
+  //! footprints) are read as passes of one group each; they restore in full or by passes, but
+  //! cannot be restored by region or continued by a chained run.
+  int version = format_version;
   std::string undoes;    //!< fingerprint of the coarsened file, as read back
   std::string restores;  //!< fingerprint of the mesh before the first pass
   int output_format = 4;  //!< msh major version the coarsened file was written in (4 or 2)
@@ -122,6 +152,15 @@ struct QLog {
 class LogRecorder {
  public:
   LogRecorder(const MshDocument& doc, const Journal& journal);
+  //! A run that continues `chain`, the log of the mesh `doc` is: the log `finish` gives holds the
+  //! chain's passes up to the state `doc` is in, then the new run's, and restores the chain's
+  //! original. New node and element tags are allocated above every tag the chain has used (the
+  //! marks of `doc.mesh` are raised), so the run's changes never touch what the chain refers to
+  //! by the same tag. Construct it before the journal records anything. Throws LogError when
+  //! `doc` is none of the chain's states, or the chain is a version 1 log; `mesh_name` and
+  //! `log_name` are used in messages.
+  LogRecorder(MshDocument& doc, const Journal& journal, const QLog& chain, const std::string& mesh_name,
+              const std::string& log_name);
 
   //! The log of the passes since construction. `written` is the coarsened file's content exactly
   //! as it is written (`format_document(doc, written_format)`). Before returning, the log is
@@ -133,8 +172,9 @@ class LogRecorder {
 
  private:
   std::size_t start_ = 0;
-  std::string original_;
+  std::string original_;  //!< fingerprint of the mesh before the run, in the frame's terms
   LogFrame frame_;
+  QLog chain_;  //!< the earlier passes (none unless chained)
 };
 
 //! The log as text (docs/qlog.md), ending with its checksum line.
@@ -150,6 +190,9 @@ QLog read_log(const std::string& path);
 //! Which state of the log a document is in: the number of passes it has had (0 is the mesh the log
 //! restores), or nullopt when it is none of them.
 std::optional<int> log_state(const QLog& log, const std::string& doc_fingerprint);
+
+//! The number of groups in the log.
+std::size_t group_count(const QLog& log);
 
 struct RestoreResult {
   std::string text;      //!< the restored file's content

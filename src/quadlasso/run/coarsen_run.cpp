@@ -73,7 +73,7 @@ RegionContext region_context(const MshDocument& doc) {
 std::vector<PassMark> pass_marks(const CoarsenReport& report) {
   std::vector<PassMark> marks;
   for (const PassReport& p : report.passes)
-    marks.push_back({p.journal_mark, p.removed, p.pulled, p.edge_swaps, p.face_opens, p.templates});
+    marks.push_back({p.journal_mark, p.removed, p.pulled, p.edge_swaps, p.face_opens, p.templates, p.group_marks});
   return marks;
 }
 
@@ -81,6 +81,13 @@ CoarsenRun::CoarsenRun(MshDocument& doc, bool with_log, const std::string& name)
   const ValidityReport before = check_validity(doc.mesh, doc.build_problems);
   if (!before.ok()) throw TopologyError(fmt::format("{} is not a valid mesh: {}", name, before.first_line()));
   if (with_log) recorder_.emplace(doc_, journal_);
+}
+
+CoarsenRun::CoarsenRun(MshDocument& doc, const QLog& chain, const std::string& name, const std::string& chain_name)
+    : doc_(doc), journal_(doc.mesh) {
+  const ValidityReport before = check_validity(doc.mesh, doc.build_problems);
+  if (!before.ok()) throw TopologyError(fmt::format("{} is not a valid mesh: {}", name, before.first_line()));
+  recorder_.emplace(doc_, journal_, chain, name, chain_name);
 }
 
 const CoarsenReport& CoarsenRun::run(const Region& region, const CoarsenOptions& options) {

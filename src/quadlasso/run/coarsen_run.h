@@ -72,6 +72,10 @@ class CoarsenRun {
   //! `name` naming it as messages should). `with_log` records the run for a log. `doc` must
   //! outlive the run and change only through it.
   CoarsenRun(MshDocument& doc, bool with_log, const std::string& name);
+  //! A recorded run whose log continues `chain`, the log `doc` already has (LogRecorder's chained
+  //! constructor: throws LogError when `doc` is none of its states); `chain_name` names it in
+  //! messages.
+  CoarsenRun(MshDocument& doc, const QLog& chain, const std::string& name, const std::string& chain_name);
   CoarsenRun(const CoarsenRun&) = delete;
   CoarsenRun& operator=(const CoarsenRun&) = delete;
 
