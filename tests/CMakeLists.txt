@@ -42,6 +42,7 @@ add_executable(quadlasso_integration_tests
   integration/test_quality_view.cpp
   integration/test_views.cpp
   integration/test_terminal.cpp
+  integration/test_gmsh_model.cpp
 )
 target_include_directories(quadlasso_integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_integration_tests PRIVATE quadlasso quadlasso_gmsh Gmsh::gmsh GTest::gtest_main)
