@@ -314,3 +314,24 @@ def test_the_current_model_needs_a_name_of_its_own(session):
     gmsh.model.add("disk")  # a second model of that name, now the current one
     with pytest.raises(quadlasso.InputError, match="Gmsh has 2 models named 'disk'"):
         quadlasso.coarsen(region="disk:0,0,0.5")
+
+
+def logger_running():
+    # Starting a running logger logs a warning into it (Gmsh 4.8 has no query); stop it again
+    # if this started it.
+    gmsh.logger.start()
+    running = any("Logger already started" in line for line in gmsh.logger.get())
+    if not running:
+        gmsh.logger.stop()
+    return running
+
+
+def test_the_logger_is_left_running_or_stopped_as_it_was(session):
+    mesh_model("disk", 3)
+    assert not logger_running()
+    quadlasso.coarsen(region="disk:0,0,0.5", ratio=0.5)
+    assert not logger_running()
+    gmsh.logger.start()
+    quadlasso.coarsen(region="disk:0,0,0.5", ratio=0.5)
+    assert logger_running()
+    gmsh.logger.stop()

@@ -161,18 +161,20 @@ void write_gmsh_model(const MshFile& mesh, const GmshModelMesh& before) {
     gmsh::model::getEntities(entities);
     present.insert(entities.begin(), entities.end());
     for (const MshNodeBlock& b : mesh.node_blocks) {
+      // Curves: the document's parameters, or none (then the document and the model agree that
+      // the curve has none, and the model reads back as the document).
+      if (b.dim == 1) {
+        if (b.parametric && b.uvw.size() == b.tags.size()) parametric[{b.dim, b.tag}] = b.uvw;
+        continue;
+      }
       auto it = before.parametric.find({b.dim, b.tag});
-      if (it == before.parametric.end() || b.dim < 1 || b.dim > 2) continue;
-      const std::size_t dim = static_cast<std::size_t>(b.dim);
+      if (it == before.parametric.end() || b.dim != 2) continue;
+      const std::size_t dim = 2;
       std::vector<double>& p = parametric[{b.dim, b.tag}];
       p.assign(dim * b.tags.size(), 0.0);
       std::vector<std::size_t> ask;  // indices of nodes Gmsh must parametrize
       std::vector<double> ask_xyz, ask_uv;
       for (std::size_t i = 0; i < b.tags.size(); ++i) {
-        if (b.parametric && b.uvw.size() == dim * b.tags.size()) {
-          for (std::size_t k = 0; k < dim; ++k) p[dim * i + k] = b.uvw[dim * i + k];
-          continue;
-        }
         auto was = it->second.nodes.find(b.tags[i]);
         if (was != it->second.nodes.end() && same_bits(was->second.first.data(), &b.xyz[3 * i], 3)) {
           for (std::size_t k = 0; k < dim; ++k) p[dim * i + k] = was->second.second[k];

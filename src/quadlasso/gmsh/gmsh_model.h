@@ -14,10 +14,11 @@
 //!
 //! Writing replaces the model's mesh: Gmsh 4.8 has no removeElements, so the mesh is cleared
 //! and every entity's nodes and elements are added again (the entities, the geometry and the
-//! physical groups stay). A node of an entity whose nodes had parametric coordinates gets them
-//! again: the document's curve parameter when it has one, the model's own when the node is
-//! unchanged (same tag, same coordinates, bit for bit), else Gmsh's parametrization of the
-//! entity at the node (`getParametrization`). Everything is checked before the mesh is cleared;
+//! physical groups stay). Curve nodes get the document's curve parameters (a curve the document
+//! writes without them gets none, so that the model reads back as the document). Nodes of a
+//! surface whose nodes had (u, v) get them again: the model's own for a node that is unchanged
+//! (same tag, same coordinates, bit for bit), else Gmsh's parametrization of the surface at the
+//! node (`getParametrization`). Everything is checked before the mesh is cleared;
 //! if Gmsh fails while the mesh is added, the mesh that was read is put back.
 
 #include <cstddef>
