@@ -256,15 +256,15 @@ py::dict coarsen_model(const CoarsenArguments& a) {
   return to_python(report);
 }
 
-py::dict restore_model(const py::object& log, std::optional<int> passes, const py::object& region) {
-  if (!region.is_none()) {
-    PyErr_SetString(PyExc_NotImplementedError,
-                    "restore(region=...) is not available yet: this build of quadlasso undoes whole passes only "
-                    "(restore(log) or restore(log, passes=N))");
-    throw py::error_already_set();
-  }
+py::dict restore_model(const py::object& log, std::optional<int> passes, std::optional<std::string> region,
+                       const py::object& log_out, double min_quality) {
   const std::string path = path_of(log, "log");
   if (path.empty()) throw InputError("restore needs the log that coarsen(log=...) wrote", ExitCode::usage);
+  if (region) {
+    if (passes) throw InputError("passes undoes whole passes: give it or a region, not both", ExitCode::usage);
+    return to_python(restore_current_model_region(path, *region, path_of(log_out, "log_out"), OptionStyle::keyword, min_quality));
+  }
+  if (!log_out.is_none()) throw InputError("log_out goes with region", ExitCode::usage);
   return to_python(restore_current_model(path, passes, OptionStyle::keyword));
 }
 
@@ -364,14 +364,31 @@ class Mesh {
     return to_python(r.report);
   }
 
-  py::dict restore(const py::object& log, std::optional<int> passes) {
+  py::dict restore(const py::object& log, std::optional<int> passes, std::optional<std::string> region,
+                   const py::object& log_out, double min_quality) {
     const std::string path = path_of(log, "log");
     if (path.empty()) throw InputError("restore needs the log that coarsen(log=...) wrote", ExitCode::usage);
+    const std::size_t quads_before = doc_.mesh.n_quads();
+    if (region) {
+      if (passes) throw InputError("passes undoes whole passes: give it or a region, not both", ExitCode::usage);
+      const std::string rest = path_of(log_out, "log_out");
+      if (rest.empty()) throw InputError("a region restore needs log_out: the log of what is left to restore", ExitCode::usage);
+      AtomicFile rest_file(rest);
+      const QLog l = read_log(path);
+      RegionRestoreResult r = restore_document_region(doc_, l, *region, "the mesh", path, min_quality);
+      rest_file.write(format_log(r.rest));
+      rest_file.commit();
+      r.document.source = "the mesh";
+      doc_ = std::move(r.document);
+      return to_python({{"groups", r.groups}, {"in_region", r.in_region}, {"undone", r.undone}, {"for_quality", r.for_quality},
+                        {"quads_before", r.quads_before}, {"quads_after", r.quads_after}, {"log_out", rest}});
+    }
+    if (!log_out.is_none()) throw InputError("log_out goes with region", ExitCode::usage);
     check_restore_passes(passes, nullptr, doc_, "the mesh", path, OptionStyle::keyword);
     const QLog l = read_log(path);
     check_restore_passes(passes, &l, doc_, "the mesh", path, OptionStyle::keyword);
     const RestoreResult r = restore_text(doc_, l, passes, 4, "the mesh", path);
-    const std::size_t quads_before = doc_.mesh.n_quads();
+    for (const std::string& w : r.warnings) warn(w);
     doc_ = to_document(parse_msh(r.text, "the restored mesh"), "the mesh");
     return to_python({{"passes_before", r.from_state}, {"passes_after", r.to_state}, {"quads_before", quads_before},
                       {"quads_after", r.quads}, {"fingerprint", r.fingerprint}});
@@ -614,9 +631,13 @@ PYBIND11_MODULE(quadlasso, m) {
   m.def("restore", &restore_model,
         "Undo the run that coarsen(log=...) recorded, on Gmsh's current model in place: all its passes, or the last "
         "`passes`. The model's mesh becomes the mesh before those passes exactly (node and element tags, coordinates "
-        "bit for bit). Returns {passes_before, passes_after, quads_before, quads_after, fingerprint}. region= is not "
-        "available in this build (NotImplementedError).",
-        py::arg("log"), py::arg("passes") = py::none(), py::arg("region") = py::none());
+        "bit for bit). Returns {passes_before, passes_after, quads_before, quads_after, fingerprint}.\n\n"
+        "With region (a region spec, as coarsen's): undo only the edits whose footprint meets the region and every later "
+        "edit depending on them, and write the log of what is left to log_out (required), which restores the rest of "
+        "the way; min_quality bounds quads whose corners undone and kept edits both moved. Returns {groups, in_region, "
+        "undone, for_quality, quads_before, quads_after, log_out}.",
+        py::arg("log"), py::arg("passes") = py::none(), py::arg("region") = py::none(), py::kw_only(),
+        py::arg("log_out") = py::none(), py::arg("min_quality") = 0.3);
 
   m.def("gmsh_library", &gmsh_library_path,
         "The file of the Gmsh shared library quadlasso's Gmsh calls go to. Python's gmsh module shares its state with "
@@ -655,8 +676,10 @@ PYBIND11_MODULE(quadlasso, m) {
           "Coarsen the mesh in place, with the arguments of quadlasso.coarsen() (geo is only used when given). A log "
           "written here belongs to the mesh as write() writes it in msh41, so `quadlasso restore` takes both.",
           QUADLASSO_COARSEN_ARGS)
-      .def("restore", &Mesh::restore, py::arg("log"), py::arg("passes") = py::none(),
-           "Undo the run (or its last `passes`) a log recorded, in place.")
+      .def("restore", &Mesh::restore, py::arg("log"), py::arg("passes") = py::none(), py::arg("region") = py::none(),
+           py::kw_only(), py::arg("log_out") = py::none(), py::arg("min_quality") = 0.3,
+           "Undo the run (or its last `passes`, or with region and log_out the part in a region) a log recorded, in "
+           "place, with the arguments of quadlasso.restore().")
       .def("quality", &Mesh::quality, "Quality statistics: the keys of `quadlasso quality --json`.")
       .def("check", &Mesh::check, "The problems that make the mesh invalid, one string each (empty when valid).")
       .def("__repr__", &Mesh::repr);

@@ -245,7 +245,10 @@ def test_a_failed_call_leaves_the_model_and_gmsh_as_they_were(session, tmp_path)
     (tmp_path / "junk.qlog").write_text("not a log\n")
     check(lambda: quadlasso.restore(str(tmp_path / "junk.qlog")), quadlasso.LogError, "junk.qlog")
     check(lambda: quadlasso.restore(str(tmp_path / "missing.qlog")), quadlasso.InputError, "missing.qlog")
-    check(lambda: quadlasso.restore(str(tmp_path / "x.qlog"), region="box:0,0,1,1"), NotImplementedError, "region=")
+    check(lambda: quadlasso.restore(str(tmp_path / "x.qlog"), region="box:0,0,1,1"), quadlasso.InputError,
+          "a region restore needs log_out")
+    check(lambda: quadlasso.restore(str(tmp_path / "x.qlog"), passes=1, region="box:0,0,1,1", log_out=str(tmp_path / "r.qlog")),
+          quadlasso.InputError, "give it or a region, not both")
     check(lambda: quadlasso.restore(str(tmp_path / "x.qlog"), passes=0), quadlasso.InputError, "passes must be at least 1")
     assert not os.path.exists(tmp_path / "junk.msh")
     # A log for a mesh that is no longer the model's.
@@ -335,3 +338,32 @@ def test_the_logger_is_left_running_or_stopped_as_it_was(session):
     quadlasso.coarsen(region="disk:0,0,0.5", ratio=0.5)
     assert logger_running()
     gmsh.logger.stop()
+
+
+def test_restoring_a_region_brings_back_its_quads_and_the_rest_log_the_rest(session, tmp_path):
+    # The plate coarsened round the hole and at its far end; the part round the hole restored.
+    mesh_model("plate-hole")
+    original = snapshot()
+    quadlasso.coarsen(region="box:0,0,2.3,2+box:2.8,0,4,2", ratio=0.4, log=str(tmp_path / "c.qlog"))
+    coarse_quads = quads_of_model()
+    r = quadlasso.restore(str(tmp_path / "c.qlog"), region="disk:1.3,1.1,0.9", log_out=str(tmp_path / "rest.qlog"))
+    assert 0 < r["undone"] <= r["groups"] and r["in_region"] > 0 and r["quads_after"] > r["quads_before"]
+    gmsh.write(str(tmp_path / "partly.msh"))
+    assert read_msh(tmp_path / "partly.msh").check() == []
+    assert len(quads_of_model()) == r["quads_after"]
+    # Every original quad near the hole is back, tags and nodes and coordinates.
+    fine, xyz = quads_of_model_from(original), node_coordinates(original)
+    now, now_xyz = quads_of_model(), node_coordinates(snapshot())
+    near = [t for t, q in fine.items()
+            if math.hypot(sum(xyz[n][0] for n in q[1]) / 4 - 1.3, sum(xyz[n][1] for n in q[1]) / 4 - 1.1) <= 0.9]
+    assert len(near) > 50
+    for t in near:
+        assert now.get(t) == fine[t], t
+        assert all(now_xyz[n] == xyz[n] for n in fine[t][1]), t
+    # The far end stays as coarsened, and the rest log restores the original exactly.
+    far = [t for t, q in fine.items() if sum(xyz[n][0] for n in q[1]) / 4 > 2.9]
+    assert sum(t in coarse_quads for t in far) < len(far)
+    assert {t: now.get(t) for t in far} == {t: coarse_quads.get(t) for t in far}
+    done = quadlasso.restore(str(tmp_path / "rest.qlog"))
+    assert done["passes_after"] == 0
+    assert snapshot() == original

@@ -154,3 +154,16 @@ def test_meshio_meshes_go_in_and_out(tmp_path):
     meshio.write(str(tmp_path / "out.vtk"), out)
     assert len(out.cells_dict["quad"]) < 100
     assert quadlasso.Mesh.read(tmp_path / "in.msh").quads.shape == (100, 4)
+
+
+def test_restoring_a_region_of_a_mesh(tmp_path):
+    nodes, quads = grid(24)
+    m = quadlasso.Mesh(nodes, quads)
+    m.coarsen(region="box:2,2,9,22+box:15,2,22,22", ratio=0.5, log=tmp_path / "c.qlog")
+    coarse = m.quads.shape[0]
+    r = m.restore(tmp_path / "c.qlog", region="box:2,2,9,22", log_out=tmp_path / "rest.qlog")
+    assert r["undone"] > 0 and coarse < m.quads.shape[0] < len(quads)
+    assert m.check() == []
+    m.restore(tmp_path / "rest.qlog")
+    np.testing.assert_array_equal(m.quads, quads)
+    np.testing.assert_array_equal(m.nodes, nodes)

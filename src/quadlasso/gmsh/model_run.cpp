@@ -161,4 +161,43 @@ nlohmann::json restore_current_model(const std::string& log_path, std::optional<
           {"quads_after", r.quads}, {"fingerprint", r.fingerprint}};
 }
 
+RegionRestoreResult restore_document_region(const MshDocument& doc, const QLog& log, const std::string& region,
+                                            const std::string& mesh_name, const std::string& log_name, double min_quality) {
+  RegionRestoreOptions ro;
+  ro.version = 4;
+  ro.mesh_name = mesh_name;
+  ro.log_name = log_name;
+  ro.min_quality = min_quality;
+  const RegionContext ctx = region_context(doc);
+  const QuadSelector select = [&region, ctx](const Footprints& f) { return parse_region(region, f.mesh, ctx).in; };
+  return restore_region(doc, log, select, ro);
+}
+
+nlohmann::json restore_current_model_region(const std::string& log_path, const std::string& region, const std::string& log_out,
+                                            OptionStyle style, double min_quality) {
+  GmshSession session(GmshSession::attach);
+  if (log_out.empty())
+    throw InputError(fmt::format("a region restore needs {}: the log of what is left to restore", option_name(style, "log-out")),
+                     ExitCode::usage);
+  // The rest log's file first: a folder that cannot take it fails the call before any work.
+  AtomicFile rest_file(log_out);
+  const QLog log = read_log(log_path);
+  const GmshModelMesh before = read_gmsh_model();
+  refuse_unsupported(before);
+  const MshDocument doc = gmsh_model_document(before);
+  refuse_derived_entities(doc, before);
+  const RegionRestoreResult r = restore_document_region(doc, log, region, before.name, log_path, min_quality);
+  const std::string rest_text = format_log(r.rest);
+  replace_mesh(parse_msh(r.text, "the restored mesh"), before, format_document(r.document, 4));
+  try {
+    rest_file.write(rest_text);
+    rest_file.commit();
+  } catch (...) {
+    write_gmsh_model(before.file, before);
+    throw;
+  }
+  return {{"groups", r.groups}, {"in_region", r.in_region}, {"undone", r.undone}, {"for_quality", r.for_quality},
+          {"quads_before", r.quads_before}, {"quads_after", r.quads_after}, {"log_out", log_out}};
+}
+
 }  // namespace quadlasso

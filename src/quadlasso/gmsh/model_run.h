@@ -21,6 +21,7 @@
 
 #include "quadlasso/coarsen/coarsen.h"
 #include "quadlasso/history/qlog.h"
+#include "quadlasso/history/region_restore.h"
 #include "quadlasso/io/msh_convert.h"
 #include "quadlasso/run/coarsen_run.h"
 
@@ -71,6 +72,21 @@ nlohmann::json coarsen_current_model(const ModelCoarsenRequest& request);
 //! null), and, with the log, at most the passes the document has had. Throws InputError (usage).
 void check_restore_passes(std::optional<int> passes, const QLog* log, const MshDocument& doc, const std::string& mesh_name,
                           const std::string& log_name, OptionStyle style);
+
+//! Undoes, on the current model's mesh in place, the edits of the run `log_path` records whose
+//! footprint meets `region` (a region specification, evaluated on the footprints as `quadlasso
+//! restore --region` does) and every later edit that depends on them (history/region_restore.h),
+//! and writes the log of what is left to `log_out`, which restores the model the rest of the way.
+//! Returns {"groups", "in_region", "undone", "for_quality", "quads_before", "quads_after",
+//! "log_out"}. Throws LogError when the log does not belong to the model's mesh or is a version 1
+//! log, SpecError for a bad region, InputError (usage) without `log_out`.
+nlohmann::json restore_current_model_region(const std::string& log_path, const std::string& region, const std::string& log_out,
+                                            OptionStyle style = OptionStyle::keyword, double min_quality = 0.3);
+
+//! The part of a region restore that works on a document: as restore_current_model_region,
+//! without reading or writing a model (the rest log comes back in the result).
+RegionRestoreResult restore_document_region(const MshDocument& doc, const QLog& log, const std::string& region,
+                                            const std::string& mesh_name, const std::string& log_name, double min_quality = 0.3);
 
 //! Undoes the last `passes` passes (all when unset) of the run `log_path` records, on the
 //! current model's mesh, in place. Returns {"passes_before", "passes_after", "quads_before",
