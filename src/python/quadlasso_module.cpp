@@ -205,6 +205,7 @@ struct CoarsenArguments {
   std::optional<double> trigger;
   long long max_valence = 5;
   std::string quality_ops = "auto";
+  py::object chain = py::none();
 };
 
 ModelCoarsenRequest request_of(const CoarsenArguments& a) {
@@ -239,6 +240,7 @@ ModelCoarsenRequest request_of(const CoarsenArguments& a) {
   o.threads = a.threads;
   q.geo = path_of(a.geo, "geo");
   q.log = path_of(a.log, "log");
+  q.chain = path_of(a.chain, "chain");
   q.progress = [](int, std::size_t, std::size_t) { check_signals(); };
   return q;
 }
@@ -555,12 +557,13 @@ Mesh Mesh::from_arrays(const py::array_t<double, py::array::c_style | py::array:
       py::arg("size_field") = py::none(), py::arg("geo") = py::none(), py::arg("log") = py::none(),         \
       py::arg("min_quality") = 0.3, py::arg("max_passes") = 0, py::arg("method") = "lasso",                 \
       py::arg("threads") = py::none(), py::kw_only(), py::arg("tolerance") = py::none(),                    \
-      py::arg("trigger") = py::none(), py::arg("max_valence") = 5, py::arg("quality_ops") = "auto"
+      py::arg("trigger") = py::none(), py::arg("max_valence") = 5, py::arg("quality_ops") = "auto",              \
+      py::arg("chain") = py::none()
 
 CoarsenArguments arguments(std::optional<std::string> region, std::optional<double> ratio, std::optional<long long> goal,
                            py::object size_field, py::object geo, py::object log, double min_quality, long long max_passes,
                            std::string method, std::optional<long long> threads, std::optional<long long> tolerance,
-                           std::optional<double> trigger, long long max_valence, std::string quality_ops) {
+                           std::optional<double> trigger, long long max_valence, std::string quality_ops, py::object chain) {
   CoarsenArguments a;
   a.region = std::move(region);
   a.ratio = ratio;
@@ -576,6 +579,7 @@ CoarsenArguments arguments(std::optional<std::string> region, std::optional<doub
   a.trigger = trigger;
   a.max_valence = max_valence;
   a.quality_ops = std::move(quality_ops);
+  a.chain = std::move(chain);
   return a;
 }
 
@@ -596,6 +600,8 @@ size_field: instead of a region, the wanted element size: a Gmsh MathEval expres
 geo: a .geo model whose exact curves boundary nodes slide on; by default the model's own
     geometry (a model opened from a .msh has only discrete curves: then the mesh's polylines).
 log: write the .qlog that quadlasso.restore(log) undoes the run with.
+chain: with log, the log the mesh already has (the rest log of a region restore): the new log
+    continues it, so that one restore leads back to its original (the command's --chain).
 min_quality, max_passes, method ("lasso" or "adaptive-chord"), tolerance, trigger, max_valence,
     quality_ops: as the command's options of the same names.
 threads: threads for the pass engine (validated; coarsening runs on one thread in this build).
@@ -621,10 +627,10 @@ PYBIND11_MODULE(quadlasso, m) {
       [](std::optional<std::string> region, std::optional<double> ratio, std::optional<long long> goal, py::object size_field,
          py::object geo, py::object log, double min_quality, long long max_passes, std::string method,
          std::optional<long long> threads, std::optional<long long> tolerance, std::optional<double> trigger,
-         long long max_valence, std::string quality_ops) {
+         long long max_valence, std::string quality_ops, py::object chain) {
         return coarsen_model(arguments(std::move(region), ratio, goal, std::move(size_field), std::move(geo), std::move(log),
                                        min_quality, max_passes, std::move(method), threads, tolerance, trigger, max_valence,
-                                       std::move(quality_ops)));
+                                       std::move(quality_ops), std::move(chain)));
       },
       kCoarsenDoc, QUADLASSO_COARSEN_ARGS);
 
@@ -668,10 +674,10 @@ PYBIND11_MODULE(quadlasso, m) {
           [](Mesh& self, std::optional<std::string> region, std::optional<double> ratio, std::optional<long long> goal,
              py::object size_field, py::object geo, py::object log, double min_quality, long long max_passes,
              std::string method, std::optional<long long> threads, std::optional<long long> tolerance,
-             std::optional<double> trigger, long long max_valence, std::string quality_ops) {
+             std::optional<double> trigger, long long max_valence, std::string quality_ops, py::object chain) {
             return self.coarsen(arguments(std::move(region), ratio, goal, std::move(size_field), std::move(geo), std::move(log),
                                           min_quality, max_passes, std::move(method), threads, tolerance, trigger,
-                                          max_valence, std::move(quality_ops)));
+                                          max_valence, std::move(quality_ops), std::move(chain)));
           },
           "Coarsen the mesh in place, with the arguments of quadlasso.coarsen() (geo is only used when given). A log "
           "written here belongs to the mesh as write() writes it in msh41, so `quadlasso restore` takes both.",

@@ -364,6 +364,11 @@ def test_restoring_a_region_brings_back_its_quads_and_the_rest_log_the_rest(sess
     far = [t for t, q in fine.items() if sum(xyz[n][0] for n in q[1]) / 4 > 2.9]
     assert sum(t in coarse_quads for t in far) < len(far)
     assert {t: now.get(t) for t in far} == {t: coarse_quads.get(t) for t in far}
-    done = quadlasso.restore(str(tmp_path / "rest.qlog"))
+    # Coarsening again elsewhere continues the rest log: one restore leads back to the original.
+    quadlasso.coarsen(region="box:0,0,0.9,2", ratio=0.5, log=str(tmp_path / "again.qlog"), chain=str(tmp_path / "rest.qlog"))
+    assert len(quads_of_model()) < r["quads_after"]
+    done = quadlasso.restore(str(tmp_path / "again.qlog"))
     assert done["passes_after"] == 0
     assert snapshot() == original
+    with pytest.raises(quadlasso.InputError, match="chain goes with log"):
+        quadlasso.coarsen(region="box:0,0,0.9,2", chain=str(tmp_path / "rest.qlog"))

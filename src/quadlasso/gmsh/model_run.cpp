@@ -60,7 +60,16 @@ DocumentRunResult coarsen_document(GmshSession* session, MshDocument& doc, const
   const bool size_spec = checked.by_size && !q.size_function;
   if (!session && (!q.geo.empty() || size_spec || model_geometry))
     throw Error(ExitCode::internal, "a .geo, a size-field spec or the model's geometry needs a Gmsh session");
-  CoarsenRun run(doc, !q.log.empty(), name);
+  if (!q.chain.empty() && q.log.empty())
+    throw InputError(fmt::format("{} goes with {}: the continued log is written there", option_name(q.style, "chain"),
+                                 option_name(q.style, "log")),
+                     ExitCode::usage);
+  std::optional<QLog> chain;
+  if (!q.chain.empty()) chain = read_log(q.chain);
+  std::optional<CoarsenRun> owned;
+  if (chain) owned.emplace(doc, *chain, name, q.chain);
+  else owned.emplace(doc, !q.log.empty(), name);
+  CoarsenRun& run = *owned;
   Region region;
   if (!checked.by_size) region = parse_region(q.region, doc.mesh, region_context(doc));
 

@@ -44,6 +44,9 @@ struct ModelCoarsenRequest {
   //! mesh's polylines serve then).
   std::string geo;
   std::string log;  //!< the .qlog to write, or empty
+  //! With `log`: the log the mesh already has (`quadlasso coarsen --chain`): the new log
+  //! continues it, so one restore leads back to its original.
+  std::string chain;
   //! Called after each pass (pass, quads removed so far, quads left in the region); may throw
   //! to stop the run (the model is then untouched).
   std::function<void(int, std::size_t, std::size_t)> progress;
