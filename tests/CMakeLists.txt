@@ -16,6 +16,7 @@ add_executable(quadlasso_unit_tests
   unit/test_svg.cpp
   unit/test_msh_io.cpp
   unit/test_msh_views.cpp
+  unit/test_msh_periodic.cpp
   unit/test_qlog.cpp
   unit/test_region_restore.cpp
 )
@@ -41,6 +42,7 @@ add_executable(quadlasso_integration_tests
   integration/test_workflows.cpp
   integration/test_quality_view.cpp
   integration/test_views.cpp
+  integration/test_embedded_periodic.cpp
   integration/test_terminal.cpp
   integration/test_gmsh_model.cpp
 )

@@ -17,6 +17,7 @@
 
 #include "common.h"
 #include "quadlasso/coarsen/coarsen.h"
+#include "quadlasso/core/classify.h"
 #include "quadlasso/core/errors.h"
 #include "quadlasso/core/quality.h"
 #include "quadlasso/core/validity.h"
@@ -185,6 +186,10 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
     if (!a->geo.empty() || by_size) gmsh.emplace();
     if (!a->geo.empty()) {
       geometry = std::make_unique<GmshGeometry>(*gmsh, a->geo);
+      // The nodes reading put on embedded curves (repairing lines Gmsh left whole) go onto the
+      // exact curve first, as `quadlasso mesh` puts them.
+      if (place_on_curves(doc.mesh, doc.nodes_put_on_curves, *geometry))
+        warn(global, fmt::format("{}: some nodes put on embedded curves could not be moved onto the exact curve", a->in));
       geometry->check_mesh(doc.mesh, a->in);
       opt.geometry = geometry.get();
     }

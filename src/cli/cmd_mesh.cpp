@@ -6,7 +6,12 @@
 #include "quadlasso/core/errors.h"
 #include "quadlasso/core/quality.h"
 #include "quadlasso/core/validity.h"
+#include "quadlasso/core/classify.h"
+#include "quadlasso/gmsh/gmsh_geometry.h"
+#include "quadlasso/gmsh/gmsh_session.h"
 #include "quadlasso/gmsh/mesher.h"
+#include "quadlasso/history/journal.h"
+#include "quadlasso/smooth/smooth.h"
 
 namespace quadlasso::cli {
 
@@ -34,6 +39,31 @@ Command register_mesh(CLI::App& app, const GlobalOptions& global) {
     MeshResult info;
     MshDocument doc = to_document(mesh_geo(args->geo, opt, &info), args->geo);
     for (const std::string& w : info.warnings) warn(global, w);
+    for (const std::string& w : doc.warnings) warn(global, w);
+    if (!doc.nodes_put_on_curves.empty()) {
+      // Reading split the lines Gmsh left whole on embedded curves; the nodes between their ends
+      // were surface nodes, which Gmsh's smoothing moved: put them back on the exact curve.
+      GmshSession session;
+      const GmshGeometry geometry(session, args->geo);
+      const std::size_t stayed = place_on_curves(doc.mesh, doc.nodes_put_on_curves, geometry);
+      // The quads around them were shaped for where Gmsh had put them: smooth the nodes of those
+      // quads (a move is kept only where the worst quad around the node does not get worse; the
+      // curve nodes slide on the exact curve).
+      std::vector<Node> around;
+      std::vector<Quad> fan;
+      for (Node v : doc.nodes_put_on_curves) {
+        doc.mesh.quads_around(v, fan);
+        for (Quad q : fan)
+          for (Node w : doc.mesh.corners(q))
+            if (doc.mesh.classification(w).dim != GeomDim::point) around.push_back(w);
+      }
+      Journal journal(doc.mesh);
+      smooth_nodes(journal, around, &geometry);
+      if (stayed)
+        warn(global, fmt::format("{} of the {} nodes put on embedded curves could not be moved onto the exact curve (a quad "
+                                 "would fold); they stay where Gmsh put them",
+                                 stayed, doc.nodes_put_on_curves.size()));
+    }
     const ValidityReport validity = check_validity(doc.mesh, doc.build_problems);
     if (!validity.ok()) warn(global, fmt::format("the mesh Gmsh made is not valid: {}", validity.first_line()));
     write_document(args->out, doc, version);

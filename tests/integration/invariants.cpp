@@ -109,6 +109,25 @@ InvariantReport check_invariants(const MshDocument& before, const MshDocument& a
     if (std::memcmp(a.position(n).data(), b.position(it->second).data(), 3 * sizeof(double)) != 0)
       fail(fmt::format("model-point node {} moved", a.tag(n)));
   }
+  // Periodic pairs keep their correspondence: both nodes stay, unmoved, and the section with them.
+  if (before.header.periodic.size() != after.header.periodic.size()) fail("the $Periodic section changed");
+  for (std::size_t k = 0; k < before.header.periodic.size() && k < after.header.periodic.size(); ++k)
+    if (before.header.periodic[k].nodes != after.header.periodic[k].nodes)
+      fail(fmt::format("the periodic pairs of entity {} changed", before.header.periodic[k].tag));
+  std::map<std::size_t, Node> node_a;
+  for (std::size_t i = 0; i < a.node_capacity(); ++i)
+    if (!a.is_deleted(Node(static_cast<std::uint32_t>(i)))) node_a[a.tag(Node(static_cast<std::uint32_t>(i)))] = Node(static_cast<std::uint32_t>(i));
+  std::size_t periodic_moved = 0;
+  for (const MshPeriodic& p : before.header.periodic)
+    for (std::size_t t : p.nodes) {
+      auto ia = node_a.find(t);
+      auto ib = node_b.find(t);
+      if (ia == node_a.end()) continue;
+      if ((ib == node_b.end() ||
+           std::memcmp(a.position(ia->second).data(), b.position(ib->second).data(), 3 * sizeof(double)) != 0) &&
+          periodic_moved++ < 5)
+        fail(fmt::format("periodic node {} moved or vanished", t));
+    }
   std::size_t off_curve = 0;
   for (std::size_t i = 0; i < b.node_capacity(); ++i) {
     const Node n(static_cast<std::uint32_t>(i));

@@ -888,9 +888,12 @@ TEST(MshErrors, UnsupportedAndMisplacedSections) {
   expect_parse_error(s41 + "$PartitionedEntities\n1\n$EndPartitionedEntities\n", 46,
                      "partitioned meshes are not supported");
   expect_parse_error(s41 + "$GhostElements\n0\n$EndGhostElements\n", 46, "partitioned meshes are not supported");
-  expect_parse_error(s41 + "$Periodic\n0\n$EndPeriodic\n", 46, "periodic meshes are not supported");
-  expect_parse_error(s41 + "$Parametrizations\n0 0\n$EndParametrizations\n", 46, "$Parametrizations are not supported");
-  expect_parse_error(std::string(kGmsh22) + "$Periodic\n0\n$EndPeriodic\n", 29, "periodic meshes are not supported");
+  expect_parse_error(s41 + "$Periodic\n1\n1 1 2\n0\n1\n99 1\n$EndPeriodic\n", 51,
+                     "the $Periodic correspondence of entity 1 (dimension 1) names node 99, which is not in $Nodes");
+  expect_parse_error(s41 + "$Periodic\n1\n1 1 2\n3 1 0 0\n1\n1 2\n$EndPeriodic\n", 49, "3 affine transform values (0 or 16)");
+  expect_parse_error(s41 + "$Periodic\n0\n$EndPeriodic\n$Periodic\n0\n$EndPeriodic\n", 49, "a second $Periodic section");
+  expect_parse_error(std::string(kGmsh22) + "$Periodic\n1\n1 1 2\nAffine 1 0\n$EndPeriodic\n", 33,
+                     "expected an affine transform value in $Periodic, found '$EndPeriodic'");
   expect_parse_error(std::string(kGmsh22) + "$ParametricNodes\n0\n$EndParametricNodes\n", 29, "$ParametricNodes");
   expect_parse_error(s41 + "$Nodes\n0 0 0 0\n$EndNodes\n", 46, "a second $Nodes section");
   expect_parse_error(s41 + "$Entities\n0 0 0 0\n$EndEntities\n", 46, "a second $Entities section");

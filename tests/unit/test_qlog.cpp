@@ -398,13 +398,16 @@ TEST(QLog, ResignedTamperingIsRefusedWithoutACrash) {
 }
 
 TEST(QLog, FormatOfAFrameRoundTrips) {
-  // Names with spaces, percent signs and non-ASCII bytes, physical tags, skipped sections.
+  // Names with spaces, percent signs and non-ASCII bytes, physical tags, a periodic section
+  // (with and without an affine map).
   auto g = test::make_grid(2, 2);
   MshDocument d0;
   d0.header.version_major = 4;
   d0.header.version_minor = 1;
   d0.header.physical_names.push_back({2, 7, "my plate 100% \xc3\xa9"});
   d0.header.physical_names.push_back({1, 3, ""});
+  d0.header.periodic = {{1, 2, 4, {1, 0, 0, 2, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, {3, 1, 6, 4, 9, 7}},
+                        {0, 2, 1, {}, {3, 1}}};
   d0.mesh = std::move(g.mesh);
   MshDocument doc = reread(format_document(d0));
   Journal j(doc.mesh);
@@ -415,6 +418,11 @@ TEST(QLog, FormatOfAFrameRoundTrips) {
   ASSERT_EQ(back.frame.header.physical_names.size(), 2u);
   EXPECT_EQ(back.frame.header.physical_names[0].name, "my plate 100% \xc3\xa9");
   EXPECT_EQ(back.frame.header.physical_names[1].name, "");
+  ASSERT_EQ(back.frame.header.periodic.size(), 2u);
+  EXPECT_EQ(back.frame.header.periodic[0].affine, d0.header.periodic[0].affine);
+  EXPECT_EQ(back.frame.header.periodic[0].nodes, d0.header.periodic[0].nodes);
+  EXPECT_TRUE(back.frame.header.periodic[1].affine.empty());
+  EXPECT_EQ(back.frame.header.periodic[1].dim, 0);
   EXPECT_EQ(back.output_format, 2);
   EXPECT_EQ(format_log(back), format_log(log));
 }

@@ -5,6 +5,10 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "quadlasso/core/quality.h"
 
 namespace quadlasso {
 
@@ -129,6 +133,130 @@ ClassifyResult derive_classification(QuadMesh& m, double feature_angle_deg) {
   }
   for (auto& [root, c] : curve_of_root) m.set_curve_points(c, {points_of_curve[c].begin(), points_of_curve[c].end()});
   return result;
+}
+
+LineRepair split_lines_along_quad_edges(QuadMesh& m, std::size_t& next_element_tag) {
+  LineRepair r;
+  auto key = [](Node a, Node b) {
+    const std::uint64_t lo = std::min(a.idx(), b.idx()), hi = std::max(a.idx(), b.idx());
+    return (lo << 32) | hi;
+  };
+  // Quad edges and the neighbours of each node along them.
+  std::unordered_set<std::uint64_t> edges;
+  std::unordered_map<std::uint32_t, std::vector<Node>> around;
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(q)) continue;
+    for (int k = 0; k < 4; ++k) {
+      const Node a = m.corner(q, k), b = m.corner(q, (k + 1) % 4);
+      if (a == b || !edges.insert(key(a, b)).second) continue;
+      around[a.idx()].push_back(b);
+      around[b.idx()].push_back(a);
+    }
+  }
+  std::vector<Line> off;
+  for (std::size_t i = 0; i < m.line_capacity(); ++i) {
+    const Line l(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(l)) continue;
+    const auto [a, b] = m.line_nodes(l);
+    if (a != b && !edges.count(key(a, b))) off.push_back(l);
+  }
+  for (Line l : off) {
+    const auto [a, b] = m.line_nodes(l);
+    const int curve = m.curve(l);
+    const Vec3 pa = m.position(a), ab = m.position(b) - pa;
+    const double len2 = ab.squaredNorm();
+    if (!(len2 > 0)) continue;
+    // May node v be inside the chain? Near the segment, strictly between its ends, not bound to
+    // another curve or a model point.
+    auto along = [&](Node v, double& t) {
+      const NodeClass& c = m.classification(v);
+      if (c.dim == GeomDim::point || (c.dim == GeomDim::curve && c.entity != curve)) return false;
+      const Vec3 d = m.position(v) - pa;
+      t = d.dot(ab) / len2;
+      if (!(t > 0 && t < 1)) return false;
+      return (d - t * ab).squaredNorm() <= len2 / 16;
+    };
+    // Breadth first from a, moving forward along the segment: the chain with the fewest edges
+    // (ties: the first found, in the order of the neighbour lists, which follow the quads).
+    std::unordered_map<std::uint32_t, Node> from;
+    std::vector<Node> layer{a}, next;
+    from.emplace(a.idx(), Node());
+    bool found = false;
+    for (int depth = 0; depth < 8 && !found && !layer.empty(); ++depth) {
+      next.clear();
+      for (Node v : layer) {
+        double tv = 0;
+        if (v != a) along(v, tv);
+        const auto it = around.find(v.idx());
+        if (it == around.end()) continue;
+        for (Node w : it->second) {
+          if (from.count(w.idx())) continue;
+          if (w == b) {
+            if (depth == 0) continue;  // a quad edge after all (cannot happen: lines on edges are not here)
+            from.emplace(w.idx(), v);
+            found = true;
+            break;
+          }
+          double tw = 0;
+          if (!along(w, tw) || tw <= tv) continue;
+          from.emplace(w.idx(), v);
+          next.push_back(w);
+        }
+        if (found) break;
+      }
+      layer.swap(next);
+    }
+    if (!found) continue;
+    std::vector<Node> chain{b};
+    while (chain.back() != a) chain.push_back(from.at(chain.back().idx()));
+    std::reverse(chain.begin(), chain.end());
+    m.raw_set_line_nodes(l, chain[0], chain[1]);
+    for (std::size_t k = 1; k + 1 < chain.size(); ++k) {
+      m.add_line(chain[k], chain[k + 1], curve, next_element_tag++);
+      ++r.lines_added;
+    }
+    for (std::size_t k = 1; k + 1 < chain.size(); ++k) {
+      const Node v = chain[k];
+      if (m.classification(v).dim != GeomDim::surface) continue;
+      NodeClass c;
+      c.dim = GeomDim::curve;
+      c.entity = curve;
+      m.raw_set_class(v, c);
+      r.nodes_on_curves.push_back(v);
+    }
+    ++r.lines_split;
+    r.curves.insert(curve);
+  }
+  return r;
+}
+
+std::size_t place_on_curves(QuadMesh& m, const std::vector<Node>& nodes, const Geometry& geometry) {
+  std::size_t stayed = 0;
+  std::vector<Quad> fan;
+  for (Node v : nodes) {
+    const NodeClass c = m.classification(v);
+    if (c.dim != GeomDim::curve) continue;
+    const CurvePoint cp = geometry.project_to_curve(c.entity, m.position(v));
+    if (!cp.p.allFinite()) {
+      ++stayed;
+      continue;
+    }
+    const Vec3 before = m.position(v);
+    m.raw_set_position(v, cp.p);
+    m.quads_around(v, fan);
+    bool ok = true;
+    for (Quad q : fan) ok = ok && scaled_jacobian(m, q) > 0;
+    if (!ok) {
+      m.raw_set_position(v, before);
+      ++stayed;
+      continue;
+    }
+    NodeClass moved = c;
+    if (geometry.exact()) moved.u = cp.u;
+    m.raw_set_class(v, moved);
+  }
+  return stayed;
 }
 
 }  // namespace quadlasso

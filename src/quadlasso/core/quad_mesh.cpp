@@ -39,6 +39,12 @@ void QuadMesh::set_curve_points(int curve, std::vector<int> points) {
   curve_points_[curve] = std::move(points);
 }
 
+void QuadMesh::set_fixed(Node v, bool fixed) {
+  if (!fixed && v.idx() >= node_fixed_.size()) return;
+  if (v.idx() >= node_fixed_.size()) node_fixed_.resize(node_capacity(), 0);
+  node_fixed_[v.idx()] = fixed;
+}
+
 void QuadMesh::add_model_point(int point) {
   auto it = std::lower_bound(model_points_.begin(), model_points_.end(), point);
   if (it == model_points_.end() || *it != point) model_points_.insert(it, point);
@@ -441,6 +447,7 @@ void QuadMesh::raw_pop_node() {
   node_class_.pop_back();
   node_he_.pop_back();
   node_deleted_.pop_back();
+  if (node_fixed_.size() > pos_.size()) node_fixed_.pop_back();
 }
 
 void QuadMesh::raw_set_node_deleted(Node v, bool deleted) {
@@ -639,8 +646,10 @@ void QuadMesh::compact() {
     node_class_[w] = node_class_[v];
     node_he_[w] = map_he(node_he_[v]);
     node_deleted_[w] = 0;
+    if (w < node_fixed_.size()) node_fixed_[w] = v < node_fixed_.size() ? node_fixed_[v] : 0;
     ++w;
   }
+  if (node_fixed_.size() > w) node_fixed_.resize(w);
   pos_.resize(w);
   node_tag_.resize(w);
   node_class_.resize(w);

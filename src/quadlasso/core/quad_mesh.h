@@ -80,6 +80,10 @@ class QuadMesh {
   void set_curve_points(int curve, std::vector<int> points);
   //! Declares a model point (entity of dimension 0).
   void add_model_point(int point);
+  //! Marks a node as fixed: it never moves, merges away or vanishes, like a model point (the
+  //! nodes of a periodic correspondence, which must keep their counterpart). Nodes added later
+  //! are not fixed.
+  void set_fixed(Node v, bool fixed = true);
 
   //! Orients every surface consistently, links twins, computes surface normals and the
   //! per-node outgoing half-edges. Problems are returned, not thrown: `check` reports them.
@@ -101,6 +105,8 @@ class QuadMesh {
   std::size_t tag(Node v) const { return node_tag_[v.idx()]; }
   const NodeClass& classification(Node v) const { return node_class_[v.idx()]; }
   bool is_deleted(Node v) const { return node_deleted_[v.idx()] != 0; }
+  bool is_fixed(Node v) const { return v.idx() < node_fixed_.size() && node_fixed_[v.idx()] != 0; }
+  bool has_fixed_nodes() const { return !node_fixed_.empty(); }
   //! The canonical outgoing half-edge: the boundary one if the node is on a boundary,
   //! otherwise the lowest-indexed one. Invalid for a node without quads.
   HalfEdge out_half_edge(Node v) const { return node_he_[v.idx()]; }
@@ -208,6 +214,7 @@ class QuadMesh {
   std::vector<NodeClass> node_class_;
   std::vector<HalfEdge> node_he_;
   std::vector<std::uint8_t> node_deleted_;
+  std::vector<std::uint8_t> node_fixed_;  // empty when no node is fixed; may be shorter than the nodes
   // quads
   std::vector<Node> corner_;
   std::vector<HalfEdge> twin_;

@@ -800,6 +800,17 @@ std::string format_log(const QLog& log) {
     put_list(o, points);
     o += '\n';
   }
+  for (const MshPeriodic& pe : f.header.periodic) {
+    fmt::format_to(std::back_inserter(o), "periodic {} {} {} ", pe.dim, pe.tag, pe.master);
+    if (pe.affine.empty()) o += '-';
+    for (std::size_t k = 0; k < pe.affine.size(); ++k) {
+      if (k) o += ',';
+      put_hex64(o, pe.affine[k]);
+    }
+    o += ' ';
+    put_list(o, pe.nodes);
+    o += '\n';
+  }
   for (const MshElementBlock& b : f.verbatim_blocks) {
     fmt::format_to(std::back_inserter(o), "verbatim {} {} {} ", b.dim, b.tag, b.type);
     put_list(o, b.tags);
@@ -1152,6 +1163,25 @@ QLog parse_log(std::string_view text, const std::string& name) {
     } else if (t[0] == "curve-points") {
       p.expect(t, "curve-points", 3);
       f.curve_points[p.integer<int>(t[1])] = p.list<int>(t[2]);
+    } else if (t[0] == "periodic") {
+      p.expect(t, "periodic", 6);
+      MshPeriodic pe;
+      pe.dim = p.integer<int>(t[1], 0, 3);
+      pe.tag = p.integer<int>(t[2]);
+      pe.master = p.integer<int>(t[3]);
+      if (t[4] != "-") {
+        std::string_view rest = t[4];
+        while (true) {
+          const std::size_t comma = rest.find(',');
+          pe.affine.push_back(p.hex64(rest.substr(0, comma)));
+          if (comma == std::string_view::npos) break;
+          rest.remove_prefix(comma + 1);
+        }
+        if (pe.affine.size() != 16) p.fail("a periodic entity's affine map does not have 16 values");
+      }
+      pe.nodes = p.list<std::size_t>(t[5]);
+      if (pe.nodes.size() % 2) p.fail("a periodic entity has an odd number of node tags");
+      f.header.periodic.push_back(std::move(pe));
     } else if (t[0] == "verbatim") {
       p.expect(t, "verbatim", 6);
       MshElementBlock b;

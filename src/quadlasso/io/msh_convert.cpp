@@ -228,7 +228,22 @@ MshDocument to_document(MshFile file, const std::string& source) {
       }
     }
   }
-  m.raw_set_high_water(max_tag, max_element);
+  // Gmsh's full-quad subdivision leaves the line elements of embedded curves whole.
+  std::size_t next_element = max_element + 1;
+  const LineRepair repair = split_lines_along_quad_edges(m, next_element);
+  m.raw_set_high_water(max_tag, next_element - 1);
+  if (repair.lines_split) {
+    doc.nodes_put_on_curves = repair.nodes_on_curves;
+    std::string curves;
+    for (int c : repair.curves) curves += (curves.empty() ? "" : ", ") + std::to_string(c);
+    doc.warnings.push_back(fmt::format("{}: {} line element{} of curve{} {} {} not quad edges (Gmsh's full-quad "
+                                       "subdivision leaves the lines of embedded curves whole): split at the {} node{} "
+                                       "between their ends, now on the curve ({} line elements added)",
+                                       source, repair.lines_split, repair.lines_split == 1 ? "" : "s",
+                                       repair.curves.size() == 1 ? "" : "s", curves, repair.lines_split == 1 ? "was" : "were",
+                                       repair.nodes_on_curves.size(), repair.nodes_on_curves.size() == 1 ? "" : "s",
+                                       repair.lines_added));
+  }
 
   if (unclassified) {
     // msh 2.2: nodes of point elements are model points, nodes of line elements lie on their
@@ -271,6 +286,13 @@ MshDocument to_document(MshFile file, const std::string& source) {
     }
     for (auto& [c, pts] : ends) m.set_curve_points(c, {pts.begin(), pts.end()});
   }
+
+  // Periodic nodes keep their counterpart: they never move or vanish.
+  for (const MshPeriodic& p : file.periodic)
+    for (std::size_t t : p.nodes) {
+      const Node v = index.get(t);
+      if (v.is_valid()) m.set_fixed(v);
+    }
 
   doc.build_problems = m.finalize();
   // Boundary or interface nodes that the file left on a surface get a curve (2.2 files whose

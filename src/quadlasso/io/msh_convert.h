@@ -46,6 +46,10 @@ struct MshDocument {
   QuadMesh mesh;
   std::vector<BuildProblem> build_problems;
   std::vector<std::string> warnings;
+  //! Nodes that reading put on an embedded curve when it split line elements Gmsh's subdivision
+  //! left whole (core/classify.h, split_lines_along_quad_edges): they lie where Gmsh put them,
+  //! possibly off the curve; `place_on_curves` with the model's geometry puts them on it.
+  std::vector<Node> nodes_put_on_curves;
   std::string source;  //!< the file it was read from, for messages
   //! The file's views, in file order, and what each was read over (`view_basis[i]` for
   //! `views[i]`; a view without an entry is checked by its tags only).
@@ -55,7 +59,8 @@ struct MshDocument {
   std::vector<MshRawSection> raw_sections;
 };
 
-//! Builds the document. Throws TopologyError (invalid_mesh) when the file is not an all-quad
+//! Builds the document. Line elements that are not quad edges but run along a chain of them are
+//! split along it, with a note in `warnings`. Throws TopologyError (invalid_mesh) when the file is not an all-quad
 //! surface mesh: the message counts the other elements and says how to make an all-quad mesh.
 MshDocument to_document(MshFile file, const std::string& source);
 

@@ -66,6 +66,19 @@ struct MshElementBlock {
   std::vector<std::size_t> nodes;  //!< msh_nodes_per_element(type) per element
 };
 
+//! One periodic correspondence of the $Periodic section: every node of entity (dim, tag) is the
+//! image of a node of entity (dim, master) under the affine map. Gmsh writes the points at the
+//! ends of periodic curves as periodic entities of their own (msh 4.1 only).
+struct MshPeriodic {
+  int dim = 0;
+  int tag = 0;     //!< the entity whose nodes are images
+  int master = 0;  //!< the entity they are images of
+  //! The map as Gmsh writes it (16 numbers: a 4 x 4 matrix by rows), or empty when the file gives
+  //! none (msh 4.1: a count of 0; msh 2.2: no "Affine" line).
+  std::vector<double> affine;
+  std::vector<std::size_t> nodes;  //!< pairs, in file order: node of `tag`, its node of `master`
+};
+
 //! One post-processing view section: $NodeData, $ElementData or $ElementNodeData.
 //!
 //! The layout is the same in msh 4.1 and 2.2: string tags, real tags, integer tags, then one line
@@ -116,6 +129,7 @@ struct MshFile {
   std::vector<MshEntity> entities;  //!< points, then curves, surfaces, volumes, in file order
   std::vector<MshNodeBlock> node_blocks;
   std::vector<MshElementBlock> element_blocks;
+  std::vector<MshPeriodic> periodic;  //!< the $Periodic section, in file order
   //! Views, in file order.
   std::vector<MshView> views;
   //! Sections kept as text, in file order.

@@ -379,6 +379,7 @@ class Parser {
   void parse_nodes22();
   void parse_elements22();
   void finish22();
+  void parse_periodic();
   void parse_view(std::string_view header);
   void check_views();
   void keep_raw_section(std::string_view header);
@@ -394,7 +395,7 @@ class Parser {
   std::string section_;
 
   MshFile file_;
-  bool seen_names_ = false, seen_entities_ = false, seen_nodes_ = false, seen_elements_ = false;
+  bool seen_names_ = false, seen_entities_ = false, seen_nodes_ = false, seen_elements_ = false, seen_periodic_ = false;
   TagIndex nodes_{0};
   //! Element tags, each to the index of its block in file_.element_blocks.
   TagIndex elements_{0};
@@ -411,6 +412,7 @@ class Parser {
   bool pending_mesh_ = false;       // ... and the mesh was repeated after it
   std::size_t appended_line_ = 0;   // the line of that $MeshFormat
   std::set<std::string> repeated_;  // mesh sections repeated since it
+  std::vector<std::size_t> view_line_;  // the line of each view's header
 
   // 2.2: entities derived from elementary tags, keyed by (dim, tag) so they come out sorted.
   std::map<std::pair<int, int>, DerivedEntity> derived_;
@@ -435,7 +437,8 @@ MshFile Parser::parse() {
     if (h[0] != '$') fail(fmt::format("expected a section header such as $Nodes, found {}", show(h)));
     if (h.size() > 256) fail(fmt::format("section name {} is too long", show(h)));
     if (h.substr(0, 4) == "$End") fail(fmt::format("{} without a matching section start", show(h)));
-    const bool mesh_section = h == "$PhysicalNames" || h == "$Nodes" || h == "$Elements" || (v41 && h == "$Entities");
+    const bool mesh_section =
+        h == "$PhysicalNames" || h == "$Nodes" || h == "$Elements" || h == "$Periodic" || (v41 && h == "$Entities");
     if (h == "$MeshFormat") {
       section_ = "$MeshFormat";
       parse_appended_format();
@@ -457,9 +460,8 @@ MshFile Parser::parse() {
     } else if (v41 && (h == "$PartitionedEntities" || h == "$GhostElements")) {
       fail(fmt::format("partitioned meshes are not supported (found {}); save the mesh without partitions", show(h)));
     } else if (h == "$Periodic") {
-      fail("periodic meshes are not supported (found $Periodic); save the mesh without periodicity constraints");
-    } else if (v41 && h == "$Parametrizations") {
-      fail("meshes with $Parametrizations are not supported; save the mesh without them");
+      begin(h, seen_periodic_);
+      parse_periodic();
     } else if (!v41 && h == "$ParametricNodes") {
       fail(
           "$ParametricNodes (msh 2.2 saved with Mesh.SaveParametric=1) is not supported; save as msh 4.1 "
@@ -504,6 +506,46 @@ void Parser::parse_mesh_format() {
                      file_.version_major, file_.version_minor));
   if (file_type != 0) fail(fmt::format("unknown file type {} in $MeshFormat (0 is ASCII, 1 binary)", file_type));
   read_int("a data size");
+  expect_end();
+}
+
+void Parser::parse_periodic() {
+  const bool v41 = file_.version_major == 4;
+  const std::size_t n = read_count("the number of periodic entities", 5);
+  if (n > 0 && !seen_nodes_) fail("$Periodic comes before $Nodes");
+  file_.periodic.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    MshPeriodic p;
+    p.dim = read_int("the dimension of a periodic entity");
+    if (p.dim < 0 || p.dim > 3) fail(fmt::format("periodic entity dimension {} is not 0, 1, 2 or 3", p.dim));
+    p.tag = read_int("the tag of a periodic entity");
+    p.master = read_int("the tag of its master entity");
+    if (v41) {
+      const std::size_t na = read_count("the number of affine transform values", 1);
+      if (na != 0 && na != 16) fail(fmt::format("a periodic entity has {} affine transform values (0 or 16)", na));
+      for (std::size_t k = 0; k < na; ++k) p.affine.push_back(read_double("an affine transform value"));
+    } else {
+      // msh 2.2: an optional line "Affine" and 16 values.
+      const std::size_t save = pos_, save_line = line_;
+      if (next() == "Affine") {
+        for (int k = 0; k < 16; ++k) p.affine.push_back(read_double("an affine transform value"));
+      } else {
+        pos_ = save;
+        line_ = save_line;
+      }
+    }
+    const std::size_t pairs = read_count("the number of periodic node pairs", 2);
+    p.nodes.reserve(2 * pairs);
+    for (std::size_t k = 0; k < 2 * pairs; ++k) {
+      const std::uint64_t v = read_u64("a node tag of a periodic pair");
+      std::uint32_t idx = 0;
+      if (!nodes_.find(v, idx))
+        fail(fmt::format("the $Periodic correspondence of entity {} (dimension {}) names node {}, which is not in $Nodes",
+                         p.tag, p.dim, v));
+      p.nodes.push_back(static_cast<std::size_t>(v));
+    }
+    file_.periodic.push_back(std::move(p));
+  }
   expect_end();
 }
 
@@ -634,6 +676,17 @@ void Parser::compare_with_first(std::string_view header, std::size_t header_at) 
         if (!same) differs(fmt::format("node {}", b.tags[i]));
       }
     }
+  } else if (name == "$Periodic") {
+    sub.parse_periodic();
+    const auto& a = file_.periodic;
+    const auto& b = sub.file_.periodic;
+    if (a.size() != b.size()) differs("another number of periodic entities");
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      bool same = a[i].dim == b[i].dim && a[i].tag == b[i].tag && a[i].master == b[i].master && a[i].nodes == b[i].nodes &&
+                  a[i].affine.size() == b[i].affine.size();
+      for (std::size_t k = 0; same && k < a[i].affine.size(); ++k) same = same_coordinate(a[i].affine[k], b[i].affine[k]);
+      if (!same) differs(fmt::format("periodic entity {} of dimension {}", a[i].tag, a[i].dim));
+    }
   } else {  // $Elements
     sub.seen_nodes_ = true;
     sub.nodes_ = nodes_;
@@ -666,6 +719,7 @@ void Parser::compare_with_first(std::string_view header, std::size_t header_at) 
 }
 
 void Parser::parse_view(std::string_view header) {
+  view_line_.push_back(tok_line_);
   MshView v;
   v.kind = header == "$NodeData"      ? MshView::Kind::node_data
            : header == "$ElementData" ? MshView::Kind::element_data
@@ -728,7 +782,7 @@ void Parser::parse_view(std::string_view header) {
 void Parser::check_views() {
   for (std::size_t vi = 0; vi < file_.views.size(); ++vi) {
     MshView& v = file_.views[vi];
-    const std::string name = fmt::format("view \"{}\" ({} number {})", v.name(), v.section(), vi + 1);
+    const std::string name = fmt::format("{}:{}: view \"{}\" ({} number {})", name_, view_line_[vi], v.name(), v.section(), vi + 1);
     const bool node_view = v.kind == MshView::Kind::node_data;
     const bool per_node = v.kind == MshView::Kind::element_node_data;
     // Where each entry's values start.
@@ -743,11 +797,11 @@ void Parser::check_views() {
       const std::uint64_t tag = v.tags[i];
       std::uint32_t idx = 0;
       if (node_view) {
-        if (!nodes_.find(tag, idx)) throw InputError(fmt::format("{}: {} has a value for node {}, which is not in $Nodes", name_, name, tag));
+        if (!nodes_.find(tag, idx)) throw InputError(fmt::format("{} has a value for node {}, which is not in $Nodes", name, tag));
       } else if (!elements_.find(tag, idx)) {
         const auto copy = copy_of_.find(tag);
         if (copy == copy_of_.end())
-          throw InputError(fmt::format("{}: {} has a value for element {}, which is not in $Elements", name_, name, tag));
+          throw InputError(fmt::format("{} has a value for element {}, which is not in $Elements", name, tag));
         // A repeated line of a 2.2 element: it must say what the element's own line says.
         std::uint32_t at = 0;
         if (!seen.find(copy->second, at) ||
@@ -756,20 +810,20 @@ void Parser::check_views() {
                         v.values.begin() + static_cast<std::ptrdiff_t>(first[at]),
                         v.values.begin() + static_cast<std::ptrdiff_t>(first[at + 1])) ||
             (per_node && v.nodes_per_element[i] != v.nodes_per_element[at]))
-          throw InputError(fmt::format("{}: {} gives element {} and its repeated line {} (msh 2.2, one line per physical "
+          throw InputError(fmt::format("{} gives element {} and its repeated line {} (msh 2.2, one line per physical "
                                        "group) different values",
-                                       name_, name, copy->second, tag));
+                                       name, copy->second, tag));
         drop[i] = 1;
         any_drop = true;
         continue;
       } else if (per_node) {
         const int nodes = msh_nodes_per_element(file_.element_blocks[idx].type);
         if (v.nodes_per_element[i] != nodes)
-          throw InputError(fmt::format("{}: {} gives element {} values at {} nodes, but it has {}", name_, name, tag,
+          throw InputError(fmt::format("{} gives element {} values at {} nodes, but it has {}", name, tag,
                                        v.nodes_per_element[i], nodes));
       }
       if (!seen.insert(tag, static_cast<std::uint32_t>(i)))
-        throw InputError(fmt::format("{}: {} has two values for {} {}", name_, name, node_view ? "node" : "element", tag));
+        throw InputError(fmt::format("{} has two values for {} {}", name, node_view ? "node" : "element", tag));
     }
     if (!any_drop) continue;
     std::size_t out = 0, out_value = 0;

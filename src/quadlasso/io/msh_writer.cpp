@@ -118,6 +118,23 @@ void validate(const MshFile& f, int version) {
     for (std::size_t t : b.tags)
       if (t == 0) refuse(version, fmt::format("element block {} has an element tag 0", i + 1));
   }
+  if (!f.periodic.empty()) {
+    std::unordered_set<std::size_t> node_tags;
+    for (const MshNodeBlock& b : f.node_blocks) node_tags.insert(b.tags.begin(), b.tags.end());
+    for (const MshPeriodic& p : f.periodic) {
+      if (p.dim < 0 || p.dim > 3) refuse(version, fmt::format("periodic entity {} has dimension {}", p.tag, p.dim));
+      if (!p.affine.empty() && p.affine.size() != 16)
+        refuse(version, fmt::format("periodic entity {} has {} affine values (0 or 16)", p.tag, p.affine.size()));
+      for (double x : p.affine)
+        if (!std::isfinite(x)) refuse(version, fmt::format("periodic entity {} has an affine value that is not finite", p.tag));
+      if (p.nodes.size() % 2) refuse(version, fmt::format("periodic entity {} has an odd number of node tags", p.tag));
+      for (std::size_t v : p.nodes)
+        if (!node_tags.count(v))
+          refuse(version, fmt::format("the periodic correspondence of entity {} (dimension {}) names node {}, which the "
+                                      "mesh does not have",
+                                      p.tag, p.dim, v));
+    }
+  }
   for (const MshRawSection& r : f.raw_sections) {
     const bool name_ok = r.name.size() > 1 && r.name[0] == '$' && r.name.compare(0, 4, "$End") != 0 &&
                          r.name.find_first_of(" \t\r\n\v\f") == std::string::npos;
@@ -227,6 +244,49 @@ void write_view(Emitter& out, const MshView& d, const std::function<LineSpan(std
   out.text("$End");
   out.text(d.section() + 1);
   out.nl();
+}
+
+// $Periodic. msh 2.2 has no periodic points: Gmsh writes only the other entities there.
+void write_periodic(Emitter& out, const MshFile& f, int version) {
+  std::vector<const MshPeriodic*> list;
+  for (const MshPeriodic& p : f.periodic)
+    if (version == 4 || p.dim > 0) list.push_back(&p);
+  if (list.empty()) return;
+  out.text("$Periodic\n");
+  out.uinteger(list.size());
+  out.nl();
+  for (const MshPeriodic* p : list) {
+    out.integer(p->dim);
+    out.sp();
+    out.integer(p->tag);
+    out.sp();
+    out.integer(p->master);
+    out.nl();
+    if (version == 4) {
+      out.uinteger(p->affine.size());
+      for (double x : p->affine) {
+        out.sp();
+        out.real(x);
+      }
+      out.nl();
+    } else if (!p->affine.empty()) {
+      out.text("Affine");
+      for (double x : p->affine) {
+        out.sp();
+        out.real(x);
+      }
+      out.nl();
+    }
+    out.uinteger(p->nodes.size() / 2);
+    out.nl();
+    for (std::size_t i = 0; i + 1 < p->nodes.size(); i += 2) {
+      out.uinteger(p->nodes[i]);
+      out.sp();
+      out.uinteger(p->nodes[i + 1]);
+      out.nl();
+    }
+  }
+  out.text("$EndPeriodic\n");
 }
 
 void write_raw(Emitter& out, const MshRawSection& r) {
@@ -452,6 +512,8 @@ void write_mesh41(Emitter& out, const MshFile& f, MeshSections* sections) {
   done("$Nodes");
   if (!f.element_blocks.empty()) write_elements41(out, f);
   done("$Elements");
+  write_periodic(out, f, 4);
+  done("$Periodic");
 }
 
 void write41(Emitter& out, const MshFile& f) {
@@ -552,6 +614,8 @@ void write_mesh22(Emitter& out, const MshFile& f, MeshSections* sections,
   }
   out.text("$EndElements\n");
   done("$Elements");
+  write_periodic(out, f, 2);
+  done("$Periodic");
 }
 
 void write22(Emitter& out, const MshFile& f) {

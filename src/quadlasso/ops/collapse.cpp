@@ -71,6 +71,16 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
         surface_tags.insert(c.entity);
       }
     }
+    // Fixed nodes (periodic ones) are kept like model points: at most one a group.
+    std::vector<Node> fixed;
+    for (Node v : nodes)
+      if (m.is_fixed(v)) fixed.push_back(v);
+    if (fixed.size() > 1 || (fixed.size() == 1 && !points.empty() && points[0] != fixed[0])) {
+      const Node other = fixed.size() > 1 ? fixed[1] : points[0];
+      plan.refusal = fmt::format("it would merge nodes {} and {}, which must stay (periodic nodes or model points)",
+                                 m.tag(fixed[0]), m.tag(other));
+      return plan;
+    }
     if (point_tags.size() > 1) {
       plan.refusal = fmt::format("it would merge model points {} and {} (nodes {} and {})", *point_tags.begin(),
                                  *std::next(point_tags.begin()), m.tag(points[0]), m.tag(points[1]));
@@ -84,9 +94,10 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
                                      m.tag(v), m.classification(v).entity, p);
           return plan;
         }
+      // An embedded (interior) curve loses no area when its node merges into the point.
       if (geometry)
         for (Node v : curve_nodes)
-          if (!geometry->straight(m.classification(v).entity)) {
+          if (!geometry->straight(m.classification(v).entity) && m.is_boundary(v)) {
             plan.refusal = fmt::format("it would merge node {} into model point {} along curve {}, which is not straight",
                                        m.tag(v), p, m.classification(v).entity);
             return plan;
@@ -101,7 +112,9 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
     } else if (!curve_nodes.empty()) {
       g.keep = curve_nodes[0];
       g.cls = m.classification(g.keep);
-      if (curve_nodes.size() > 1 && geometry && !geometry->straight(g.cls.entity)) {
+      // Along an embedded (interior) curve the merged node goes onto the curve and no area is lost.
+      const bool embedded = std::none_of(curve_nodes.begin(), curve_nodes.end(), [&](Node v) { return m.is_boundary(v); });
+      if (curve_nodes.size() > 1 && geometry && !geometry->straight(g.cls.entity) && !embedded) {
         plan.refusal = fmt::format("it would merge nodes {} and {} along curve {}, which is not straight (the boundary "
                                    "would lose area)",
                                    m.tag(curve_nodes[0]), m.tag(curve_nodes[1]), g.cls.entity);
@@ -132,6 +145,11 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
       Vec3 c = Vec3::Zero();
       for (Node v : nodes) c += m.position(v);
       g.target = c / static_cast<double>(nodes.size());
+    }
+    if (fixed.size() == 1) {
+      g.keep = fixed[0];
+      g.target = m.position(g.keep);
+      g.cls = m.classification(g.keep);
     }
     plan.groups.push_back(std::move(g));
   }

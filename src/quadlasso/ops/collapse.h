@@ -8,11 +8,14 @@
 //! two ends of every edge shared by consecutive removed quads). Joined pairs are grouped (a lasso
 //! corner gives a group of three) and each group becomes one node:
 //! - a model point never moves or vanishes: a group holding one keeps it; a group may hold only
-//!   one model point, and its curve nodes must lie on curves that the point bounds;
+//!   one model point, and its curve nodes must lie on curves that the point bounds; a fixed node
+//!   (QuadMesh::is_fixed: periodic nodes) is kept the same way, and a group holds at most one
+//!   node that must stay;
 //! - otherwise a group with curve nodes keeps them on their curve: one curve node keeps its
 //!   position, several (all on the same curve) meet at their centroid projected on the curve;
-//!   nodes of two different curves are never merged; nodes of one curve merge only where the
-//!   curve is straight (elsewhere the boundary would lose area);
+//!   nodes of two different curves are never merged; nodes of one boundary curve merge only where
+//!   the curve is straight (elsewhere the boundary would lose area), nodes of an embedded curve
+//!   (no boundary node among them) anywhere;
 //! - otherwise the group meets at its centroid.
 //! Line elements follow their nodes; a line whose two ends merge disappears.
 //! The edit is one transaction: a collapse that would leave an invalid mesh is refused and leaves

@@ -47,6 +47,11 @@ bool is_doublet_removal_ok(const QuadMesh& m, Node e, std::string* why) {
     if (why) *why = "not an interior node of valence 2";
     return false;
   }
+  // A node on an embedded curve or an embedded model point stays (and so do its quads).
+  if (m.classification(e).dim != GeomDim::surface) {
+    if (why) *why = "it lies on an embedded curve or model point";
+    return false;
+  }
   std::vector<Quad> fan;
   m.quads_around(e, fan);
   if (m.surface(fan[0]) != m.surface(fan[1])) {

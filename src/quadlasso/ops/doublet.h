@@ -29,6 +29,7 @@ Node insert_doublet(Journal& j, Quad q, int k);
 
 //! True for an interior node with exactly two quads that share both its edges.
 bool is_doublet(const QuadMesh& m, Node e);
+//! Refused for a node on an (embedded) curve or model point: those never vanish.
 bool is_doublet_removal_ok(const QuadMesh& m, Node e, std::string* why = nullptr);
 bool remove_doublet(Journal& j, Node e, const CommitCheck& check = {});
 

@@ -128,6 +128,10 @@ void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
       ++report.skipped;
       continue;
     }
+    if (m_.is_fixed(v)) {  // periodic nodes never move
+      ++report.skipped;
+      continue;
+    }
     const NodeClass& c = m_.classification(v);
     m_.quads_around(v, fan);
     bool movable = false;
@@ -141,8 +145,10 @@ void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
         double h = 0;
         for (Quad q : fan) h = std::max(h, std::sqrt(std::abs(m_.area(q))));
         // Only along straight curves: a node sliding along a curved one would cut a corner off
-        // the boundary, and the mesh would lose area.
-        movable = h > 0 && geo_->straight(c.entity) && knows_curve(*geo_, c.entity, m_.position(v), h);
+        // the boundary, and the mesh would lose area; along an embedded (interior) curve it loses
+        // none, and slides on it when the geometry is exact.
+        movable = h > 0 && (geo_->straight(c.entity) || (f.closed && geo_->exact())) &&
+                  knows_curve(*geo_, c.entity, m_.position(v), h);
       }
     } else if (c.dim == GeomDim::surface && f.closed && !fan.empty()) {
       // Planar surfaces only, and one surface around the node: it moves in that plane.

@@ -2,8 +2,9 @@
 //! \file smooth.h
 //! Local smoothing and untangling after a pull (paper, section 4: "the final, smoothed mesh").
 //!
-//! Only the nodes it is given move; model points never move; curve nodes slide along their curve
-//! where it is straight (sliding along a curved one would change the boundary and the area)
+//! Only the nodes it is given move; model points and fixed nodes (periodic ones) never move; curve
+//! nodes slide along their curve where it is straight (sliding along a curved one would change
+//! the boundary and the area), and along an embedded curve when the geometry is exact
 //! (through the Geometry interface: exactly with a .geo model, along the input polyline
 //! otherwise); everything else is untouched, bit for bit. A move is accepted only if the worst
 //! scaled Jacobian of the quads around the node does not drop; where a quad is inverted, the node
