@@ -92,6 +92,27 @@ TEST(MshPeriodic, SectionIsReadAndWrittenBackInBothFormats) {
   EXPECT_EQ(format_document(doc, 4), text);
 }
 
+TEST(MshPeriodic, AViewAppendedWithTheMeshAgainRepeatsTheSection) {
+  const std::string text = periodic_strip41();
+  const std::string again = text.substr(text.find("$EndMeshFormat\n") + 15);
+  const std::string appended =
+      text + "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n" + again + "$NodeData\n1\n\"T\"\n1\n0\n3\n0\n1\n1\n2 1.5\n$EndNodeData\n";
+  const MshFile f = parse_msh(appended, "appended.msh");
+  ASSERT_EQ(f.views.size(), 1u);
+  EXPECT_TRUE(f.views[0].appended_mesh);
+  EXPECT_EQ(format_msh(f), appended);
+  // A repeated section that pairs other nodes is another mesh.
+  std::string other = again;
+  other.replace(other.find("\n3 1\n6 4\n"), 9, "\n3 4\n6 1\n");
+  try {
+    parse_msh(text + "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n" + other + "$NodeData\n1\n\"T\"\n1\n0\n3\n0\n1\n1\n2 1.5\n$EndNodeData\n",
+              "other.msh");
+    ADD_FAILURE() << "accepted another periodic section";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the $Periodic section after the $MeshFormat"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MshPeriodic, WritingRefusesACorrespondenceToANodeTheMeshHasNot) {
   MshFile f = parse_msh(periodic_strip41(), "strip.msh");
   f.periodic[2].nodes[0] = 77;

@@ -677,6 +677,8 @@ void Parser::compare_with_first(std::string_view header, std::size_t header_at) 
       }
     }
   } else if (name == "$Periodic") {
+    sub.seen_nodes_ = true;
+    sub.nodes_ = nodes_;
     sub.parse_periodic();
     const auto& a = file_.periodic;
     const auto& b = sub.file_.periodic;
