@@ -676,6 +676,13 @@ TEST(MshWrite, RefusesDataItCannotWrite) {
   MshFile bad_uvw = good;
   bad_uvw.node_blocks[3].uvw.pop_back();
   EXPECT_THROW(format_msh(bad_uvw), OutputError);
+  // Text that no reader takes back: a coordinate or a bounding box that is not finite.
+  MshFile bad_inf = good;
+  bad_inf.node_blocks[3].xyz[1] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(format_msh(bad_inf), OutputError);
+  MshFile bad_box = good;
+  bad_box.entities[0].box[4] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(format_msh(bad_box, as22()), OutputError);
   MshFile bad_nodes = good;
   bad_nodes.element_blocks[2].nodes.pop_back();
   EXPECT_THROW(format_msh(bad_nodes, as22()), OutputError);

@@ -426,3 +426,26 @@ TEST(QLog, FormatOfAFrameRoundTrips) {
   EXPECT_EQ(back.output_format, 2);
   EXPECT_EQ(format_log(back), format_log(log));
 }
+
+// A frame that lists an entity twice would restore a file no reader accepts (found by fuzz_qlog).
+TEST(QLog, AFrameListingAnEntityTwiceIsRefused) {
+  auto g = test::make_grid(2, 2);
+  MshDocument d0;
+  d0.mesh = std::move(g.mesh);
+  MshDocument doc = reread(format_document(d0));
+  Journal j(doc.mesh);
+  const LogRecorder rec(doc, j);
+  std::string text = format_log(rec.finish(doc, j, {}, format_document(doc), 4));
+  const std::size_t at = text.find("\nentity 1 2 ");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t end = text.find('\n', at + 1);
+  text.insert(end, text.substr(at, end - at));  // the line again, right after it
+  text = text.substr(0, text.rfind("sha256 "));
+  text += "sha256 " + sha256_hex(text) + "\n";
+  try {
+    parse_log(text, "x.qlog");
+    ADD_FAILURE() << "accepted a frame with an entity listed twice";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("entity of dimension 1 with tag 2 is listed twice"), std::string::npos) << e.what();
+  }
+}

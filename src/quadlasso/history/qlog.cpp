@@ -1127,6 +1127,7 @@ QLog parse_log(std::string_view text, const std::string& name) {
     if (!((f.header.version_major == 4 && f.header.version_minor == 1) || (f.header.version_major == 2 && f.header.version_minor == 2)))
       p.fail(fmt::format("unsupported mesh format {}.{}", f.header.version_major, f.header.version_minor));
   }
+  std::set<std::pair<int, int>> entity_keys;
   while (true) {
     const auto& t = p.next();
     if (t[0] == "end-frame") {
@@ -1149,6 +1150,8 @@ QLog parse_log(std::string_view text, const std::string& name) {
       for (std::size_t k = 0; k < 6; ++k) e.box[k] = p.hex64(t[3 + k]);
       e.physicals = p.list<int>(t[9]);
       e.bounding = p.list<int>(t[10]);
+      if (!entity_keys.insert({e.dim, e.tag}).second)
+        p.fail(fmt::format("entity of dimension {} with tag {} is listed twice", e.dim, e.tag));
       f.header.entities.push_back(std::move(e));
     } else if (t[0] == "skipped") {
       // Written by earlier versions, which skipped such sections; they are carried through now.

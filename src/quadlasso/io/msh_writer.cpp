@@ -88,8 +88,13 @@ void validate(const MshFile& f, int version) {
   for (const MshPhysicalName& p : f.physical_names)
     if (p.name.find_first_of("\"\n\r") != std::string::npos)
       refuse(version, fmt::format("physical name \"{}\" contains a double quote or a line break", p.name));
-  for (const MshEntity& e : f.entities)
+  for (const MshEntity& e : f.entities) {
     if (e.dim < 0 || e.dim > 3) refuse(version, fmt::format("entity {} has dimension {}", e.tag, e.dim));
+    // Gmsh (and quadlasso's reader) cannot read "inf" or "nan" back.
+    for (double x : e.box)
+      if (!std::isfinite(x))
+        refuse(version, fmt::format("entity {} of dimension {} has a bounding box that is not finite", e.tag, e.dim));
+  }
   for (std::size_t i = 0; i < f.node_blocks.size(); ++i) {
     const MshNodeBlock& b = f.node_blocks[i];
     if (version == 4 && (b.dim < 0 || b.dim > 3))
@@ -104,6 +109,11 @@ void validate(const MshFile& f, int version) {
                                   b.uvw.size()));
     for (std::size_t t : b.tags)
       if (t == 0) refuse(version, fmt::format("node block {} has a node tag 0", i + 1));
+    for (std::size_t k = 0; k < b.xyz.size(); ++k)
+      if (!std::isfinite(b.xyz[k]))
+        refuse(version, fmt::format("node {} has a coordinate that is not finite", b.tags[k / 3]));
+    for (double u : b.uvw)
+      if (!std::isfinite(u)) refuse(version, fmt::format("node block {} has a parametric coordinate that is not finite", i + 1));
   }
   for (std::size_t i = 0; i < f.element_blocks.size(); ++i) {
     const MshElementBlock& b = f.element_blocks[i];
