@@ -141,9 +141,34 @@ LineRepair split_lines_along_quad_edges(QuadMesh& m, std::size_t& next_element_t
     const std::uint64_t lo = std::min(a.idx(), b.idx()), hi = std::max(a.idx(), b.idx());
     return (lo << 32) | hi;
   };
-  // Quad edges and the neighbours of each node along them.
+  // The quad edges between line nodes: usually every line is one of them, and nothing else is
+  // needed (this runs on every file read).
+  std::vector<std::uint8_t> on_line(m.node_capacity(), 0);
+  for (std::size_t i = 0; i < m.line_capacity(); ++i) {
+    const Line l(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(l)) continue;
+    for (Node v : m.line_nodes(l)) on_line[v.idx()] = 1;
+  }
   std::unordered_set<std::uint64_t> edges;
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(q)) continue;
+    for (int k = 0; k < 4; ++k) {
+      const Node a = m.corner(q, k), b = m.corner(q, (k + 1) % 4);
+      if (on_line[a.idx()] && on_line[b.idx()]) edges.insert(key(a, b));
+    }
+  }
+  std::vector<Line> off;
+  for (std::size_t i = 0; i < m.line_capacity(); ++i) {
+    const Line l(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(l)) continue;
+    const auto [a, b] = m.line_nodes(l);
+    if (a != b && !edges.count(key(a, b))) off.push_back(l);
+  }
+  if (off.empty()) return r;
+  // The neighbours of each node along quad edges, for the chains.
   std::unordered_map<std::uint32_t, std::vector<Node>> around;
+  edges.clear();
   for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
     const Quad q(static_cast<std::uint32_t>(i));
     if (m.is_deleted(q)) continue;
@@ -153,13 +178,6 @@ LineRepair split_lines_along_quad_edges(QuadMesh& m, std::size_t& next_element_t
       around[a.idx()].push_back(b);
       around[b.idx()].push_back(a);
     }
-  }
-  std::vector<Line> off;
-  for (std::size_t i = 0; i < m.line_capacity(); ++i) {
-    const Line l(static_cast<std::uint32_t>(i));
-    if (m.is_deleted(l)) continue;
-    const auto [a, b] = m.line_nodes(l);
-    if (a != b && !edges.count(key(a, b))) off.push_back(l);
   }
   for (Line l : off) {
     const auto [a, b] = m.line_nodes(l);
