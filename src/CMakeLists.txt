@@ -6,6 +6,7 @@ add_library(quadlasso
   quadlasso/core/classify.cpp
   quadlasso/core/geometry.cpp
   quadlasso/dual/chords.cpp
+  quadlasso/fields/transfer.cpp
   quadlasso/history/journal.cpp
   quadlasso/history/qlog.cpp
   quadlasso/history/tag_state.cpp

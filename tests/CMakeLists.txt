@@ -19,6 +19,7 @@ add_executable(quadlasso_unit_tests
   unit/test_msh_periodic.cpp
   unit/test_qlog.cpp
   unit/test_region_restore.cpp
+  unit/test_fields.cpp
 )
 target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_unit_tests PRIVATE quadlasso GTest::gtest_main)
@@ -38,6 +39,7 @@ add_executable(quadlasso_integration_tests
   integration/test_coarsen.cpp
   integration/test_restore.cpp
   integration/test_region_restore.cpp
+  integration/test_fields.cpp
   integration/workflow_support.cpp
   integration/test_workflows.cpp
   integration/test_quality_view.cpp

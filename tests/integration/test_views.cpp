@@ -152,7 +152,7 @@ TEST(Views, AMsh22MeshThatGmshNumbersOtherwiseWhenItAppendsIsRefused) {
   EXPECT_NE(r.err.find("differs from the first one"), std::string::npos) << r.err;
 }
 
-TEST(Views, CoarseningKeepsTheViewsOverTheUnchangedPartAndRestoreGivesThemBack) {
+TEST(Views, CoarseningCarriesTheViewsAndRestoreGivesThemBack) {
   const std::string dir = scratch_dir("views-coarsen");
   const std::string in = dir + "/with-views.msh", out = dir + "/c.msh", log = dir + "/c.qlog", back = dir + "/back.msh";
   RunResult r = run_cli({"mesh", model("plate-hole.geo"), "-o", in, "-q"});
@@ -160,21 +160,20 @@ TEST(Views, CoarseningKeepsTheViewsOverTheUnchangedPartAndRestoreGivesThemBack) 
   append_views_with_gmsh(in, 4);
   r = run_cli({"coarsen", in, "-o", out, "--region", "box:2.2,0,4,2", "--log", log});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  // The views over every node and every quad no longer fit; the one over x < 1 does.
-  EXPECT_NE(r.err.find("view \"pressure\" ($NodeData) is left out: its node"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("view \"stress\" ($ElementData) is left out: its element"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("\"left part\""), std::string::npos) << r.err;
+  // Every view travels with the mesh (fields/transfer.h), in its layout; none is left out.
+  EXPECT_EQ(r.err.find("is left out"), std::string::npos) << r.err;
   const MshDocument c = read_document(out);
-  ASSERT_EQ(c.views.size(), 1u);
-  EXPECT_EQ(c.views[0].name(), "left part");
-  EXPECT_TRUE(c.views[0].appended_mesh);
+  const MshDocument original = read_document(in);
+  ASSERT_EQ(c.views.size(), original.views.size());
+  for (std::size_t i = 0; i < c.views.size(); ++i) {
+    EXPECT_EQ(c.views[i].name(), original.views[i].name());
+    EXPECT_EQ(c.views[i].appended_mesh, original.views[i].appended_mesh);
+  }
+  EXPECT_EQ(c.views[2].name(), "left part");
+  EXPECT_EQ(c.views[2].values, original.views[2].values) << "the view over x < 1, where nothing changed, is kept as it was";
 
   r = run_cli({"restore", out, "--log", log, "-o", back});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  // The original, with the view that was carried through (the others were left out by coarsening).
-  MshDocument original = read_document(in);
-  original.views = {original.views[2]};
-  original.view_basis = {original.view_basis[2]};
-  for (MshRawSection& s : original.raw_sections) s.view = s.view <= 2 ? 0 : 1;
+  // The original, views and raw sections included (as quadlasso writes it).
   EXPECT_EQ(read_text(back), format_document(original));
 }

@@ -280,3 +280,53 @@ TEST(Meshio, ReadsBothOutputFormatsWithAllPhysicalGroups) {
     }
   }
 }
+
+TEST(Workflows, MovingFrontKeepsTheFrontOriginalAndEndsWithTheOriginalMesh) {
+  // The small case: the model at twice its element size, two steps. Each row of the table has
+  // every original quad near the front back; the whole restore at the end is the original mesh.
+  const std::string dir = scratch_dir("moving-front");
+  const RunResult r =
+      run_program({workflow("moving-front"), "--size-factor", "2", "--steps", "2", "-o", dir + "/out"}, in_workflow_env(dir));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("moving-front: OK: the whole restore of the chained log is"), std::string::npos) << r.out;
+  const std::string tsv = read_text(dir + "/out/far-field.front.tsv");
+  std::vector<std::vector<std::string>> rows;
+  std::size_t at = 0;
+  while (at < tsv.size()) {
+    const std::size_t end = tsv.find('\n', at);
+    std::vector<std::string> cells;
+    std::size_t c = at;
+    while (true) {
+      const std::size_t tab = tsv.find('\t', c);
+      if (tab == std::string::npos || tab > end) {
+        cells.push_back(tsv.substr(c, end - c));
+        break;
+      }
+      cells.push_back(tsv.substr(c, tab - c));
+      c = tab + 1;
+    }
+    rows.push_back(cells);
+    at = end + 1;
+  }
+  ASSERT_EQ(rows.size(), 4u) << tsv;  // the header and steps 0, 1, 2
+  const std::size_t fine = read_document(dir + "/out/far-field.front.start.msh").mesh.n_quads();
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), 7u) << tsv;
+    EXPECT_EQ(rows[i][0], std::to_string(i - 1));
+    EXPECT_LT(std::stoul(rows[i][2]), fine) << "step " << i - 1 << " is not coarsened";
+    EXPECT_GT(std::stoul(rows[i][3]), 0u);
+    const std::string& near = rows[i][4];
+    const std::size_t slash = near.find('/');
+    ASSERT_NE(slash, std::string::npos) << near;
+    EXPECT_EQ(near.substr(0, slash), near.substr(slash + 1)) << "step " << i - 1 << ": not every quad near the front is original";
+    EXPECT_GT(std::stoul(near.substr(slash + 1)), 20u);
+    if (i > 1) {
+      EXPECT_LT(std::stod(rows[i][5]), 0.5) << "the potential carried to the new mesh is far from the one solved on it";
+    }
+  }
+  // The last mesh carries the potential as a view.
+  const MshDocument last = read_document(dir + "/out/far-field.front.2.msh");
+  ASSERT_EQ(last.views.size(), 1u);
+  EXPECT_EQ(last.views[0].name(), "phi");
+  EXPECT_EQ(last.views[0].tags.size(), last.mesh.n_nodes());
+}

@@ -16,6 +16,7 @@
 #include "quadlasso/coarsen/region.h"
 #include "quadlasso/core/errors.h"
 #include "quadlasso/core/validity.h"
+#include "quadlasso/fields/transfer.h"
 #include "quadlasso/history/journal.h"
 #include "quadlasso/history/qlog.h"
 #include "quadlasso/history/region_restore.h"
@@ -60,7 +61,10 @@ CoarseRun coarsen_run(MshDocument& doc, const std::string& region, double ratio,
   CoarsenOptions opt;
   opt.ratio = ratio;
   opt.max_passes = max_passes;
+  const QuadMesh before = doc.mesh;
+  const FileOrder order = file_order(doc);
   const CoarsenReport rep = coarsen(j, parse_region(region, doc.mesh), opt);
+  carry_views(before, order, doc);  // as the run layer does
   std::vector<PassMark> marks;
   for (const PassReport& p : rep.passes) marks.push_back(mark_of(p));
   CoarseRun r;
@@ -315,4 +319,104 @@ TEST(RegionRestore, ALaterEditMovingAnotherCornerOfTheSameQuadIsUndoneWithIt) {
   const RegionRestoreResult rb = restore_region(reread(written), log, selector("box:2.1,0,4,3"));
   EXPECT_EQ(rb.undone, 1u);
   EXPECT_EQ(full_restore(rb), original);
+}
+
+TEST(RegionRestore, ViewsComeBackWithTheirOriginalValuesAlongAChain) {
+  // A grid with node data u = x + 2y: coarsened, restored by region, coarsened again with the
+  // log chained, then restored in full: the original file, views included, byte for byte; on the
+  // way every node carries u to rounding.
+  MshDocument doc = document_from(test::make_grid(24, 8).mesh);
+  MshView u;
+  u.kind = MshView::Kind::node_data;
+  u.string_tags = {"u"};
+  u.real_tags = {0.0};
+  u.int_tags = {0, 1, 0};
+  for (std::size_t i = 0; i < doc.mesh.node_capacity(); ++i) {
+    const Node n(static_cast<std::uint32_t>(i));
+    u.tags.push_back(doc.mesh.tag(n));
+    u.values.push_back(doc.mesh.position(n).x() + 2 * doc.mesh.position(n).y());
+  }
+  doc.views = {u};
+  doc = reread(format_document(doc));
+  ASSERT_EQ(doc.views.size(), 1u);
+  const std::string original = format_document(doc);
+  auto linear = [](const MshDocument& d) {
+    ASSERT_EQ(d.views.size(), 1u);
+    const MshView& v = d.views[0];
+    ASSERT_EQ(v.tags.size(), d.mesh.n_nodes());
+    std::map<std::size_t, double> at;
+    for (std::size_t i = 0; i < v.tags.size(); ++i) at[v.tags[i]] = v.values[i];
+    for (std::size_t i = 0; i < d.mesh.node_capacity(); ++i) {
+      const Node n(static_cast<std::uint32_t>(i));
+      if (d.mesh.is_deleted(n)) continue;
+      EXPECT_NEAR(at.at(d.mesh.tag(n)), d.mesh.position(n).x() + 2 * d.mesh.position(n).y(), 1e-12);
+    }
+  };
+  const CoarseRun first = coarsen_run(doc, "box:1,1,23,7", 0.4, 1);
+  const MshDocument coarse = reread(first.written);
+  linear(coarse);
+  EXPECT_FALSE(first.log.views.empty());
+  const RegionRestoreResult r = restore_region(coarse, first.log, selector("box:0,0,9,8"));
+  linear(r.document);
+  EXPECT_GT(r.values_given, 0u);
+  MshDocument partly = r.document;
+  const CoarseRun second = coarsen_run(partly, "box:1,1,8,7", 0.4, 1, &r.rest);
+  const MshDocument again = reread(second.written);
+  linear(again);
+  const RestoreResult back = restore_text(again, parse_log(format_log(second.log), "c.qlog"), std::nullopt, 0, "c.msh", "c.qlog");
+  EXPECT_EQ(back.text, original);
+  EXPECT_GT(back.values_given, 0u);
+}
+
+TEST(RegionRestore, ViewRecordsRoundTripAndMalformedOnesAreRefused) {
+  MshDocument doc = document_from(test::make_grid(10, 6).mesh);
+  MshView e;
+  e.kind = MshView::Kind::element_node_data;
+  e.string_tags = {"edge values"};
+  e.real_tags = {0.0};
+  e.int_tags = {3, 2, 0};
+  e.components = 2;
+  for (std::size_t i = 0; i < doc.mesh.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    e.tags.push_back(doc.mesh.tag(q));
+    e.nodes_per_element.push_back(4);
+    for (int k = 0; k < 8; ++k) e.values.push_back(0.25 * k + static_cast<double>(i));
+  }
+  doc.views = {e};
+  doc = reread(format_document(doc));
+  const std::string original = format_document(doc);
+  const CoarseRun run = coarsen_run(doc, "box:1,1,9,5", 0.5, 1);
+  ASSERT_EQ(run.log.views.size(), 1u);
+  EXPECT_EQ(run.log.views[0].name, "edge values");
+  EXPECT_EQ(run.log.views[0].time_step, 3);
+  EXPECT_FALSE(run.log.views[0].values.empty());
+  const std::string text = format_log(run.log);
+  EXPECT_EQ(format_log(parse_log(text, "x.qlog")), text);
+  EXPECT_EQ(restore_text(reread(run.written), run.log, std::nullopt, 0, "c.msh", "x.qlog").text, original);
+  // Edited and sealed again: each edit is named, on one line.
+  const std::string body = text.substr(0, text.size() - 72);
+  auto sealed = [](const std::string& b) { return b + "sha256 " + sha256_hex(b) + "\n"; };
+  const std::size_t view = body.find("\nview ") + 1;
+  const std::size_t first_v = body.find("\nV ", view) + 1;
+  const std::size_t second_v = body.find("\nV ", first_v) + 1;
+  const std::string line1 = body.substr(first_v, second_v - first_v);
+  struct Edit {
+    std::string text, needle;
+  };
+  std::vector<Edit> edits{
+      {body.substr(0, view) + "view wedge" + body.substr(body.find(' ', view + 5)), "unknown view kind"},
+      {body.substr(0, first_v) + body.substr(second_v, body.find('\n', second_v) + 1 - second_v) + line1 +
+           body.substr(body.find('\n', second_v) + 1),
+       "increasing tag order"},
+      {body.substr(0, first_v) + line1.substr(0, line1.rfind(',')) + "\n" + body.substr(second_v), "do not fit"},
+      {body.substr(0, first_v) + body.substr(second_v), "entry count"},
+  };
+  for (const Edit& ed : edits) {
+    try {
+      parse_log(sealed(ed.text), "x.qlog");
+      ADD_FAILURE() << "accepted: " << ed.needle;
+    } catch (const LogError& err) {
+      EXPECT_NE(std::string(err.what()).find(ed.needle), std::string::npos) << err.what();
+    }
+  }
 }

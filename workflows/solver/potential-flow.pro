@@ -23,7 +23,8 @@ DefineConstant[
   xc = 6, yc = 5,             // centre of the cylinder (radius 0.5)
   r_probe = 0.75,             // radius of the ring of probe points
   n_probe = 16,               // probe points on the ring
-  probes = "probes.txt"       // where the probe values are printed
+  probes = "probes.txt",      // where the probe values are printed
+  nodes = "nodes.txt"         // where NodeValues prints phi at every node
 ];
 
 Group {
@@ -103,5 +104,14 @@ PostOperation {
                          { 0 : 2 * Pi * (n_probe - 0.5) / n_probe : 2 * Pi / n_probe, {0}, {0} },
              Format SimpleTable, File >> probes ];
     }
+  }
+}
+
+// phi at every node of the air: a count line, then one "tag value" line a node (GetDP's
+// NodeTable), for scripts that write the solution into the mesh file as a view
+// (workflows/moving-front).
+PostOperation {
+  { Name NodeValues; NameOfPostProcessing Flow;
+    Operation { Print[ phi, OnElementsOf Air, Format NodeTable, File nodes ]; }
   }
 }

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "quadlasso/core/errors.h"
+#include "quadlasso/fields/transfer.h"
 #include "quadlasso/history/tag_state.h"
 #include "quadlasso/io/msh_reader.h"
 #include "quadlasso/io/msh_writer.h"
@@ -114,6 +115,29 @@ std::string sha256_hex(std::string_view bytes) {
 }
 
 std::string fingerprint(const MshDocument& doc) { return sha256_hex(format_document(doc, 4, false)); }
+
+std::string view_digest(const MshView& v) {
+  Sha256 s;
+  std::string line = fmt::format("{} {}\n", static_cast<int>(v.kind), v.components);
+  s.update(line);
+  const std::size_t comp = v.components > 0 ? static_cast<std::size_t>(v.components) : 1;
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < v.tags.size(); ++i) {
+    std::size_t n = comp;
+    if (v.kind == MshView::Kind::element_node_data) n *= i < v.nodes_per_element.size() ? static_cast<std::size_t>(std::max(0, v.nodes_per_element[i])) : 0;
+    line = fmt::format("{} {}", v.tags[i], n);
+    for (std::size_t k = 0; k < n && at + k < v.values.size(); ++k) {
+      double x = v.values[at + k];
+      std::uint64_t b;
+      std::memcpy(&b, &x, sizeof b);
+      fmt::format_to(std::back_inserter(line), " {:016x}", b);
+    }
+    line += '\n';
+    s.update(line);
+    at += n;
+  }
+  return s.hex();
+}
 
 // ================================================================================== states
 
@@ -574,11 +598,11 @@ std::size_t group_count(const QLog& log) {
 // ================================================================================== recording
 
 LogRecorder::LogRecorder(const MshDocument& doc, const Journal& journal)
-    : start_(journal.mark()), original_(fingerprint(doc)), frame_(frame_of(doc)) {}
+    : start_(journal.mark()), original_(fingerprint(doc)), frame_(frame_of(doc)), views_(doc.views) {}
 
 LogRecorder::LogRecorder(MshDocument& doc, const Journal& journal, const QLog& chain, const std::string& mesh_name,
                          const std::string& log_name)
-    : start_(journal.mark()) {
+    : start_(journal.mark()), views_(doc.views) {
   if (chain.version < 2)
     throw LogError(fmt::format("{} is a version {} log: it cannot be continued (restore {} with it first, or coarsen the "
                                "original again)",
@@ -674,6 +698,66 @@ QLog LogRecorder::finish(const MshDocument& doc, const Journal& journal, const s
   // The file as it will be read back, and the whole log through its own text, checked end to end.
   const MshDocument back = to_document(parse_msh(written, "the coarsened mesh"), "the coarsened mesh");
   log.undoes = fingerprint(back);
+
+  // Views: for each of the input's, the original values of what the new passes change, with the
+  // chain's where its record of the view still holds, and the digest of the view as written.
+  {
+    detail::TouchedTags now, before;
+    for (std::size_t p = earlier; p < log.passes.size(); ++p) now.add(log.passes[p]);
+    for (std::size_t p = 0; p < earlier; ++p) before.add(log.passes[p]);
+    std::vector<LogView> kept;
+    for (std::size_t k = 0; k < views_.size(); ++k) {
+      const MshView& v = views_[k];
+      LogView r = detail::record_for(v);
+      const LogView* old = detail::record_of(chain_.views, views_, k);
+      const bool old_holds = old && old->digest == view_digest(v);
+      if (old_holds) r.values = old->values;
+      const std::size_t comp = v.components > 0 ? static_cast<std::size_t>(v.components) : 1;
+      std::size_t at = 0;
+      for (std::size_t i = 0; i < v.tags.size(); ++i) {
+        std::size_t n = comp;
+        if (v.kind == MshView::Kind::element_node_data)
+          n *= i < v.nodes_per_element.size() ? static_cast<std::size_t>(std::max(0, v.nodes_per_element[i])) : 0;
+        if (at + n > v.values.size()) break;
+        const std::size_t tag = v.tags[i];
+        if (now.has(v.kind, tag) && !before.has(v.kind, tag) && !r.values.count(tag))
+          r.values.emplace(tag, std::vector<double>(v.values.begin() + static_cast<std::ptrdiff_t>(at),
+                                                    v.values.begin() + static_cast<std::ptrdiff_t>(at + n)));
+        at += n;
+      }
+      // The view as the coarsened file has it (the same one, carried over to the new mesh).
+      for (std::size_t w = 0, ordinal = 0; w < back.views.size(); ++w) {
+        if (!detail::same_view(r, back.views[w])) continue;
+        std::size_t mine = 0;
+        for (std::size_t i = 0; i < k; ++i) mine += detail::same_view(r, views_[i]);
+        if (ordinal++ == mine) {
+          r.digest = view_digest(back.views[w]);
+          break;
+        }
+      }
+      if (!r.digest.empty()) kept.push_back(std::move(r));
+    }
+    // Views the coarsened file has that the input did not: made for the coarsened mesh.
+    std::vector<std::uint8_t> matched(back.views.size(), 0);
+    for (std::size_t k = 0; k < views_.size(); ++k)
+      for (std::size_t w = 0, ordinal = 0, mine = 0; w < back.views.size(); ++w) {
+        if (w == 0)
+          for (std::size_t i = 0; i < k; ++i) mine += detail::same_view(detail::record_for(views_[k]), views_[i]);
+        if (!detail::same_view(detail::record_for(views_[k]), back.views[w])) continue;
+        if (ordinal++ == mine) {
+          matched[w] = 1;
+          break;
+        }
+      }
+    for (std::size_t w = 0; w < back.views.size(); ++w)
+      if (!matched[w]) {
+        LogView r = detail::record_for(back.views[w]);
+        r.digest = view_digest(back.views[w]);
+        r.made = true;
+        kept.push_back(std::move(r));
+      }
+    log.views = std::move(kept);
+  }
   const QLog reread = parse_log(format_log(log), "the new log");
   verify_chain(back, reread);
   if (!reread.passes.empty() && reread.passes.front().before != log.restores)
@@ -761,6 +845,15 @@ void put_changes(Out& o, const LogGroup& g) {
 
 const char* format_name(int version) { return version == 2 ? "msh22" : "msh41"; }
 
+const char* view_kind_name(MshView::Kind k) {
+  switch (k) {
+    case MshView::Kind::node_data: return "node";
+    case MshView::Kind::element_data: return "element";
+    case MshView::Kind::element_node_data: return "element-node";
+  }
+  return "node";
+}
+
 }  // namespace
 
 std::string format_log(const QLog& log) {
@@ -769,7 +862,7 @@ std::string format_log(const QLog& log) {
   for (const LogPass& p : log.passes)
     for (const LogGroup& g : p.groups) estimate += 130 * g.nodes.size() + 60 * (g.quads.size() + g.lines.size()) + 12 * g.footprint.size() + 60;
   o.reserve(estimate);
-  fmt::format_to(std::back_inserter(o), "quadlasso-qlog {}\n", log.version == 1 ? 1 : QLog::format_version);
+  fmt::format_to(std::back_inserter(o), "quadlasso-qlog {}\n", log.version == 1 || log.version == 2 ? log.version : QLog::format_version);
   fmt::format_to(std::back_inserter(o), "undoes {}\nrestores {}\npasses {}\noutput-format {}\n", log.undoes, log.restores,
                  log.passes.size(), format_name(log.output_format));
 
@@ -819,6 +912,26 @@ std::string format_log(const QLog& log) {
     o += '\n';
   }
   o += "end-frame\n";
+  if (log.version != 1 && log.version != 2)
+    for (const LogView& v : log.views) {
+      fmt::format_to(std::back_inserter(o), "{} {} {} {} ", v.made ? "made-view" : "view", view_kind_name(v.kind), v.components,
+                     v.time_step);
+      put_name(o, v.name);
+      if (v.made) {
+        fmt::format_to(std::back_inserter(o), " {}\n", v.digest);
+        continue;
+      }
+      fmt::format_to(std::back_inserter(o), " {} {}\n", v.digest, v.values.size());
+      for (const auto& [tag, vals] : v.values) {
+        fmt::format_to(std::back_inserter(o), "V {} ", tag);
+        for (std::size_t i = 0; i < vals.size(); ++i) {
+          if (i) o += ',';
+          put_hex64(o, vals[i]);
+        }
+        o += '\n';
+      }
+      o += "end-view\n";
+    }
 
   for (const LogPass& p : log.passes) {
     fmt::format_to(std::back_inserter(o), "pass {} {} {}\n", p.number, p.before, p.after);
@@ -1091,8 +1204,8 @@ QLog parse_log(std::string_view text, const std::string& name) {
     const auto& t = p.next();
     p.expect(t, "quadlasso-qlog", 2);
     const int v = p.integer<int>(t[1]);
-    if (v != 1 && v != QLog::format_version)
-      throw LogError(fmt::format("{} is a version {} coarsening log; this quadlasso reads versions 1 and {}", name, v,
+    if (v < 1 || v > QLog::format_version)
+      throw LogError(fmt::format("{} is a version {} coarsening log; this quadlasso reads versions 1 to {}", name, v,
                                  QLog::format_version));
     log.version = v;
   }
@@ -1202,6 +1315,48 @@ QLog parse_log(std::string_view text, const std::string& name) {
     }
   }
 
+  while (log.version >= 3 && (p.peek_keyword() == "view" || p.peek_keyword() == "made-view")) {
+    const auto& t = p.next();
+    LogView v;
+    v.made = t[0] == "made-view";
+    p.expect(t, v.made ? "made-view" : "view", v.made ? 6 : 7);
+    if (t[1] == "node") v.kind = MshView::Kind::node_data;
+    else if (t[1] == "element") v.kind = MshView::Kind::element_data;
+    else if (t[1] == "element-node") v.kind = MshView::Kind::element_node_data;
+    else p.fail(fmt::format("unknown view kind '{}'", std::string(t[1].substr(0, 20))));
+    v.components = p.integer<int>(t[2], 1, 1 << 20);
+    v.time_step = p.integer<long long>(t[3]);
+    v.name = p.name(t[4]);
+    if (v.name.find_first_of("\"\n\r") != std::string::npos) p.fail("a view name has a double quote or a line break");
+    v.digest = p.fingerprint_field(t[5]);
+    if (v.made) {
+      log.views.push_back(std::move(v));
+      continue;
+    }
+    const std::size_t entries = p.count(t[6]);
+    std::size_t last = 0;
+    while (true) {
+      const auto& e = p.next();
+      if (e[0] == "end-view") {
+        p.expect(e, "end-view", 1);
+        break;
+      }
+      p.expect(e, "V", 3);
+      const std::size_t tag = p.tag(e[1]);
+      if (tag <= last) p.fail("view values are not in increasing tag order");
+      last = tag;
+      std::vector<double> vals;
+      for (std::string_view x : p.split(e[2], ',')) vals.push_back(p.hex64(x));
+      const std::size_t comp = static_cast<std::size_t>(v.components);
+      if (vals.empty() || vals.size() % comp != 0 || (v.kind != MshView::Kind::element_node_data && vals.size() != comp))
+        p.fail(fmt::format("view values of {} do not fit {} component{}", tag, comp, comp == 1 ? "" : "s"));
+      v.values.emplace(tag, std::move(vals));
+      if (v.values.size() > entries) break;
+    }
+    if (v.values.size() != entries) p.fail("a view's entry count does not match its values");
+    log.views.push_back(std::move(v));
+  }
+
   std::size_t groups = 0;
   for (std::size_t k = 0; k < n_passes; ++k) {
     LogPass lp;
@@ -1294,12 +1449,16 @@ QLog read_log(const std::string& path) {
 
 namespace {
 
-// Views and raw sections are not in the log: the restored file carries the input's, and writing
-// leaves out the views whose mesh the restore has changed.
-void carry_pass_through(const MshDocument& from, MshDocument& to) {
-  to.views = from.views;
-  to.view_basis = from.view_basis;
+// The input's raw sections are written through; its views are carried onto the restored mesh,
+// with the log's original values where the log's record of a view still holds and an entity is
+// back as the original had it (no group still in the log touches it).
+void carry_pass_through(const MshDocument& from, const QLog& log, const detail::TouchedTags& still, MshDocument& to,
+                        std::size_t* given) {
   to.raw_sections = from.raw_sections;
+  to.views = from.views;
+  const std::vector<ViewValues> values = detail::original_values(log, from.views, still, given);
+  carry_views(from.mesh, file_order(from), to, &values);
+  detail::leave_made_views(log, from, to);
 }
 
 }  // namespace
@@ -1327,7 +1486,7 @@ RestoreResult restore_text(const MshDocument& doc, const QLog& log, std::optiona
     // tell such runs apart).
     r.version = version != 0 ? version : log.frame.header.version_major == 2 ? 2 : 4;
     MshDocument same = document_of(log.frame, TagState(doc.mesh).build(log_name));
-    carry_pass_through(doc, same);
+    carry_pass_through(doc, log, {}, same, &r.values_given);
     r.text = format_msh(to_msh(same, &r.warnings), MshWriteOptions{r.version});
     r.fingerprint = log.restores;
     r.quads = same.mesh.n_quads();
@@ -1345,7 +1504,9 @@ RestoreResult restore_text(const MshDocument& doc, const QLog& log, std::optiona
   r.from_state = *state;
   r.to_state = *state - undo;
   MshDocument out = document_of(log.frame, st.build(log_name));
-  carry_pass_through(doc, out);
+  detail::TouchedTags still;
+  for (int k = 0; k < r.to_state; ++k) still.add(log.passes[static_cast<std::size_t>(k)]);
+  carry_pass_through(doc, log, still, out, &r.values_given);
   // Every tag in use lies at or below the high-water marks the run had then.
   const LogPass& first_undone = log.passes[static_cast<std::size_t>(r.to_state)];
   if (out.mesh.max_node_tag() > first_undone.node_tags_before || out.mesh.max_element_tag() > first_undone.element_tags_before)

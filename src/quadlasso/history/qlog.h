@@ -29,8 +29,13 @@
 //! the new log holds the earlier passes, then the new run's, so one log leads back from the last
 //! mesh to the first (LogRecorder's chained constructor).
 //!
-//! Views and raw sections (msh_convert.h) are not part of the log: fingerprints leave them out,
-//! and `restore` writes the input's through, leaving out the views that do not fit the result.
+//! Views (solver fields in the file, msh_convert.h) travel with the mesh (fields/transfer.h) but
+//! are not part of its states: fingerprints leave them and raw sections out. For each view the
+//! log keeps the values the original mesh had at every entity its groups change, and the digest
+//! of the view as the file it undoes has it: a restore of a file whose view is still that one
+//! gives every entity back in its original state its original values, bit for bit; a view that
+//! changed since (a solver wrote it again) is carried over to the restored mesh like a coarsening
+//! carries it. Raw sections are written through.
 //!
 //! Fingerprints: the SHA-256 of the msh 4.1 text `format_document` gives for a document's mesh
 //! (views and raw sections left out). Reading a file written by quadlasso and writing it again reproduces it, so a file's
@@ -59,6 +64,7 @@
 #include "quadlasso/core/quad_mesh.h"
 #include "quadlasso/history/journal.h"
 #include "quadlasso/io/msh_convert.h"
+#include "quadlasso/io/msh_model.h"
 
 namespace quadlasso {
 
@@ -134,16 +140,39 @@ struct LogFrame {
   std::map<int, std::vector<int>> curve_points;
 };
 
+//! What a log keeps of a view: which view it is (kind, name, time step, components: the k-th
+//! view of a file with these is matched to the k-th record with them), its digest in the file
+//! the log undoes, and the values the original mesh had at the entities the log's groups change
+//! (nodes for node data, quads and line elements otherwise; an entry is the view's values for
+//! one entity).
+struct LogView {
+  MshView::Kind kind = MshView::Kind::node_data;
+  std::string name;
+  long long time_step = 0;
+  int components = 1;
+  std::string digest;
+  std::map<std::size_t, std::vector<double>> values;
+  //! A view the run made for the coarsened mesh (`coarsen --quality-view`): not carried over by a
+  //! restore while the file still has it as the run wrote it.
+  bool made = false;
+};
+
+//! SHA-256 of what a view holds (kind, components, and each entry's tag and values, bit for
+//! bit), as 64 hexadecimal digits.
+std::string view_digest(const MshView& view);
+
 struct QLog {
-  static constexpr int format_version = 2;
+  static constexpr int format_version = 3;
   //! The version the log was read in. Version 1 logs (one net change per pass, no groups or
   //! footprints) are read as passes of one group each; they restore in full or by passes, but
-  //! cannot be restored by region or continued by a chained run.
+  //! cannot be restored by region or continued by a chained run. Version 2 logs have groups and
+  //! no views.
   int version = format_version;
   std::string undoes;    //!< fingerprint of the coarsened file, as read back
   std::string restores;  //!< fingerprint of the mesh before the first pass
   int output_format = 4;  //!< msh major version the coarsened file was written in (4 or 2)
   LogFrame frame;
+  std::vector<LogView> views;
   std::vector<LogPass> passes;
 };
 
@@ -175,6 +204,7 @@ class LogRecorder {
   std::string original_;  //!< fingerprint of the mesh before the run, in the frame's terms
   LogFrame frame_;
   QLog chain_;  //!< the earlier passes (none unless chained)
+  std::vector<MshView> views_;  //!< the input's views
 };
 
 //! The log as text (docs/qlog.md), ending with its checksum line.
@@ -203,6 +233,7 @@ struct RestoreResult {
   std::size_t quads = 0;    //!< quads in the result
   //! Views of the input left out of the result because they do not fit the restored mesh.
   std::vector<std::string> warnings;
+  std::size_t values_given = 0;  //!< view entries given back from the log (the rest were kept or carried over)
 };
 
 //! Undoes the last `passes` passes of the input document `doc` (all of them when nullopt).

@@ -11,6 +11,7 @@
 #include "quadlasso/core/validity.h"
 #include "quadlasso/history/tag_state.h"
 #include "quadlasso/io/msh_reader.h"
+#include "quadlasso/io/msh_writer.h"
 
 namespace quadlasso {
 
@@ -208,10 +209,22 @@ RegionRestoreResult finish(const MshDocument& doc, const QLog& log, int state, c
                                  o.log_name));
   }
 
-  const MshDocument out = document_of(log.frame, std::move(result));
+  MshDocument out = document_of(log.frame, std::move(result));
+  // Views: carried onto the restored mesh, with the log's original values for what is back as
+  // the original had it; the rest log keeps the originals of what its groups still change.
+  {
+    detail::TouchedTags still;
+    for (const LogPass& p : rest.passes) still.add(p);
+    out.raw_sections = doc.raw_sections;
+    out.views = doc.views;
+    const std::vector<ViewValues> given = detail::original_values(log, doc.views, still, &r.values_given);
+    carry_views(doc.mesh, file_order(doc), out, &given);
+    rest.views = detail::records_after(log, doc.views, out.views, still);
+    detail::leave_made_views(log, doc, out);
+  }
   const bool all = rest.passes.empty();
   r.version = o.version != 0 ? o.version : all ? (log.frame.header.version_major == 2 ? 2 : 4) : log.output_format;
-  r.text = format_document(out, r.version);
+  r.text = format_msh(to_msh(out, &r.warnings), MshWriteOptions{r.version});
   r.document = to_document(parse_msh(r.text, "the restored mesh"), o.mesh_name);
   const ValidityReport valid = check_validity(r.document.mesh, r.document.build_problems);
   if (!valid.ok())

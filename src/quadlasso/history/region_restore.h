@@ -17,6 +17,11 @@
 //! checked to be a valid mesh all the same, and a log whose groups do not restore a valid mesh is
 //! refused.
 //!
+//! Views travel as in a full restore (qlog.h): entities back as the original had them get the
+//! log's original values where the log's record of the view still holds; the rest is carried
+//! over from the input (fields/transfer.h); the rest log keeps the originals of what its groups
+//! still change.
+//!
 //! Layering: history knows nothing of regions or size fields. The caller says which quads are in
 //! the region through a selector (the command line evaluates a coarsen region specification or a
 //! size field with it), or gives a mask over the document's quads.
@@ -70,6 +75,8 @@ struct RegionRestoreResult {
   std::size_t undone = 0;     //!< groups undone: those, and every later group that depends on them
   std::size_t for_quality = 0;  //!< of those, groups undone to keep a quad above `min_quality`
   std::size_t quads_before = 0, quads_after = 0;
+  std::size_t values_given = 0;        //!< view entries given back from the log
+  std::vector<std::string> warnings;   //!< views of the input left out of the result
 };
 
 //! Undoes the groups of `log` whose footprint has a quad the selector flags, and every later

@@ -149,4 +149,79 @@ QuadMesh TagState::build(const std::string& log_name) const {
   return out;
 }
 
+void TouchedTags::add(const LogGroup& g) {
+  for (const auto& c : g.nodes) nodes.insert(c.tag);
+  for (const auto& c : g.quads) elements.insert(c.tag);
+  for (const auto& c : g.lines) elements.insert(c.tag);
+  elements.insert(g.footprint.begin(), g.footprint.end());
+}
+
+bool same_view(const LogView& r, const MshView& v) {
+  return r.kind == v.kind && r.name == v.name() && r.time_step == (v.int_tags.empty() ? 0 : v.int_tags[0]) &&
+         r.components == v.components;
+}
+
+LogView record_for(const MshView& v) {
+  LogView r;
+  r.kind = v.kind;
+  r.name = v.name();
+  r.time_step = v.int_tags.empty() ? 0 : v.int_tags[0];
+  r.components = v.components;
+  return r;
+}
+
+const LogView* record_of(const std::vector<LogView>& records, const std::vector<MshView>& views, std::size_t k) {
+  const LogView key = record_for(views[k]);
+  std::size_t ordinal = 0;
+  for (std::size_t i = 0; i < k; ++i) ordinal += same_view(key, views[i]);
+  for (const LogView& r : records)
+    if (same_view(r, views[k]) && ordinal-- == 0) return &r;
+  return nullptr;
+}
+
+bool made_view(const QLog& log, const std::vector<MshView>& views, std::size_t k) {
+  const LogView* r = record_of(log.views, views, k);
+  return r && r->made && r->digest == view_digest(views[k]);
+}
+
+void leave_made_views(const QLog& log, const MshDocument& input, MshDocument& out) {
+  for (std::size_t k = 0; k < input.views.size() && k < out.views.size(); ++k)
+    if (made_view(log, input.views, k)) {
+      out.views[k] = input.views[k];
+      if (k < out.view_basis.size() && k < input.view_basis.size()) out.view_basis[k] = input.view_basis[k];
+    }
+}
+
+std::vector<ViewValues> original_values(const QLog& log, const std::vector<MshView>& views, const TouchedTags& still,
+                                        std::size_t* given) {
+  std::vector<ViewValues> out(views.size());
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const LogView* r = record_of(log.views, views, k);
+    if (!r || r->made || r->digest != view_digest(views[k])) continue;
+    for (const auto& [tag, vals] : r->values)
+      if (!still.has(r->kind, tag)) out[k].emplace(tag, vals);
+  }
+  if (given) {
+    *given = 0;
+    for (const ViewValues& m : out) *given += m.size();
+  }
+  return out;
+}
+
+std::vector<LogView> records_after(const QLog& log, const std::vector<MshView>& input, const std::vector<MshView>& out,
+                                   const TouchedTags& still) {
+  std::vector<LogView> records;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    if (k < input.size() && made_view(log, input, k)) continue;  // left out of the restored file
+    LogView r = record_for(out[k]);
+    r.digest = view_digest(out[k]);
+    const LogView* old = k < input.size() ? record_of(log.views, input, k) : nullptr;
+    if (old && !old->made && old->digest == view_digest(input[k]))
+      for (const auto& [tag, vals] : old->values)
+        if (still.has(r.kind, tag)) r.values.emplace(tag, vals);
+    records.push_back(std::move(r));
+  }
+  return records;
+}
+
 }  // namespace quadlasso::detail

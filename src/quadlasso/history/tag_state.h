@@ -10,8 +10,11 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
+#include <vector>
 
 #include "quadlasso/core/quad_mesh.h"
+#include "quadlasso/fields/transfer.h"
 #include "quadlasso/history/qlog.h"
 #include "quadlasso/io/msh_convert.h"
 
@@ -67,5 +70,44 @@ struct TagState {
   //! The state as a mesh (for writing); refuses references to nodes that are not there.
   QuadMesh build(const std::string& log_name) const;
 };
+
+//! Tags the groups of a log touch: nodes they change; quads and line elements they change or
+//! move corners of (the entities whose view values a change alters).
+struct TouchedTags {
+  std::unordered_set<std::size_t> nodes, elements;
+  void add(const LogGroup& g);
+  void add(const LogPass& p) {
+    for (const LogGroup& g : p.groups) add(g);
+  }
+  bool has(MshView::Kind kind, std::size_t tag) const {
+    return kind == MshView::Kind::node_data ? nodes.count(tag) > 0 : elements.count(tag) > 0;
+  }
+};
+
+//! Which view a record is: same kind, name, time step and components.
+bool same_view(const LogView& r, const MshView& v);
+//! The record of the k-th view of `views`: the k-th record matching it, counting only views and
+//! records that match it; null when there is none.
+const LogView* record_of(const std::vector<LogView>& records, const std::vector<MshView>& views, std::size_t k);
+LogView record_for(const MshView& v);
+
+//! The values a restore gives back, per view of `views` (the restored file's input): the log's
+//! original values of the entities no group still in the log touches, for each view the log has
+//! recorded as it still is (same digest); nothing for the others. `given` counts the entries.
+std::vector<ViewValues> original_values(const QLog& log, const std::vector<MshView>& views, const TouchedTags& still,
+                                        std::size_t* given = nullptr);
+
+//! Views of `input` the log's run made for the coarsened mesh (made records, same digest): put
+//! back in `out` as they were, over the coarsened mesh, so that writing leaves them out (with
+//! the writer's reason).
+void leave_made_views(const QLog& log, const MshDocument& input, MshDocument& out);
+//! Whether the k-th view of `views` is one the log's run made, unchanged since.
+bool made_view(const QLog& log, const std::vector<MshView>& views, std::size_t k);
+
+//! The records a log that goes on from a restored document keeps: for each view of `out` (the
+//! views carried onto the restored mesh from `input`'s), its digest and, when the log's record of
+//! the input's view still held, its original values for the entities groups still touch.
+std::vector<LogView> records_after(const QLog& log, const std::vector<MshView>& input, const std::vector<MshView>& out,
+                                   const TouchedTags& still);
 
 }  // namespace quadlasso::detail

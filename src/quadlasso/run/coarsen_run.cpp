@@ -8,6 +8,7 @@
 #include "quadlasso/coarsen/corner_ops.h"
 #include "quadlasso/core/errors.h"
 #include "quadlasso/core/validity.h"
+#include "quadlasso/fields/transfer.h"
 
 namespace quadlasso {
 
@@ -81,6 +82,10 @@ CoarsenRun::CoarsenRun(MshDocument& doc, bool with_log, const std::string& name)
   const ValidityReport before = check_validity(doc.mesh, doc.build_problems);
   if (!before.ok()) throw TopologyError(fmt::format("{} is not a valid mesh: {}", name, before.first_line()));
   if (with_log) recorder_.emplace(doc_, journal_);
+  if (!doc.views.empty()) {
+    before_ = doc.mesh;
+    before_order_ = file_order(doc);
+  }
 }
 
 CoarsenRun::CoarsenRun(MshDocument& doc, const QLog& chain, const std::string& name, const std::string& chain_name)
@@ -88,6 +93,10 @@ CoarsenRun::CoarsenRun(MshDocument& doc, const QLog& chain, const std::string& n
   const ValidityReport before = check_validity(doc.mesh, doc.build_problems);
   if (!before.ok()) throw TopologyError(fmt::format("{} is not a valid mesh: {}", name, before.first_line()));
   recorder_.emplace(doc_, journal_, chain, name, chain_name);
+  if (!doc.views.empty()) {
+    before_ = doc.mesh;
+    before_order_ = file_order(doc);
+  }
 }
 
 const CoarsenReport& CoarsenRun::run(const Region& region, const CoarsenOptions& options) {
@@ -107,6 +116,8 @@ const CoarsenReport& CoarsenRun::finish(CoarsenReport report) {
   // The result must be valid, always: otherwise nothing is written.
   const ValidityReport after = check_validity(doc_.mesh);
   if (!after.ok()) throw Error(ExitCode::coarsen_failed, fmt::format("coarsening produced an invalid mesh: {}", after.first_line()));
+  // The input's views travel with the mesh: kept where it is unchanged, carried over elsewhere.
+  if (before_) views_ = carry_views(*before_, before_order_, doc_);
   return report_;
 }
 

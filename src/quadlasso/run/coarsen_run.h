@@ -15,6 +15,7 @@
 
 #include "quadlasso/coarsen/coarsen.h"
 #include "quadlasso/coarsen/region.h"
+#include "quadlasso/fields/transfer.h"
 #include "quadlasso/history/journal.h"
 #include "quadlasso/history/qlog.h"
 #include "quadlasso/io/msh_convert.h"
@@ -65,7 +66,8 @@ RegionContext region_context(const MshDocument& doc);
 //! What the log records of each pass of a run (journal position and counts).
 std::vector<PassMark> pass_marks(const CoarsenReport& report);
 
-//! One coarsening run on a document.
+//! One coarsening run on a document. The document's views travel with its mesh: after the run
+//! they are carried onto the coarsened mesh (fields/transfer.h), so writing it writes them.
 class CoarsenRun {
  public:
   //! Refuses a document that is not a valid mesh (TopologyError "NAME is not a valid mesh: WHY",
@@ -91,6 +93,8 @@ class CoarsenRun {
   QLog log(std::string_view written, int version) const;
 
   const CoarsenReport& report() const { return report_; }
+  //! How the input's views were carried to the coarsened mesh (fields/transfer.h).
+  const TransferReport& views() const { return views_; }
   const Journal& journal() const { return journal_; }
 
  private:
@@ -99,6 +103,9 @@ class CoarsenRun {
   MshDocument& doc_;
   Journal journal_;
   std::optional<LogRecorder> recorder_;
+  std::optional<QuadMesh> before_;  //!< the input mesh, when it has views to carry
+  FileOrder before_order_;
+  TransferReport views_;
   CoarsenReport report_;
   bool ran_ = false;
 };
