@@ -37,7 +37,7 @@ namespace {
 const std::vector<MshDocument>& meshes() {
   static const std::vector<MshDocument> m = [] {
     std::vector<MshDocument> v;
-    for (const char* name : {"grid-lasso.msh", "grid-chord.msh", "grid-rest.msh"})
+    for (const char* name : {"grid-lasso.msh", "grid-chord.msh", "grid-rest.msh", "grid-views.msh"})
       v.push_back(read_document(std::string(QUADLASSO_FUZZ_DATA_DIR) + "/" + name));
     return v;
   }();
