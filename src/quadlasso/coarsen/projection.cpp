@@ -2,16 +2,48 @@
 
 #include <algorithm>
 #include <cfloat>
-#include <unordered_map>
-#include <unordered_set>
 
 #include "quadlasso/core/quality.h"
+#include "quadlasso/core/scratch.h"
 #include "quadlasso/ops/collapse.h"
 
 namespace quadlasso {
 
+namespace {
+
+// A node the projection meets: where it goes and what it becomes. Indexed by a local number.
+struct LocalNode {
+  std::uint32_t node = 0;  // mesh index
+  int after = -1;          // local number of the node it becomes (itself unless merged away)
+  int group = -1;          // merge group, or -1
+  bool placed = false;     // `pos` holds its projected position (kept nodes, relaxed nodes)
+  Vec3 pos = Vec3::Zero();
+};
+
+struct Affected {
+  Quad q;
+  std::array<int, 4> c;  // local numbers of its corners after the stitch
+};
+
+// Working memory, one per thread: the projection runs for every candidate of a pass.
+struct ProjectionScratch {
+  StampMap<int> local_of;  // mesh node index -> local number
+  StampSet removed, seen;  // quads
+  std::vector<LocalNode> nodes;
+  std::vector<Affected> affected;
+  std::vector<std::pair<int, int>> links;  // (node, neighbour), local numbers
+  std::vector<int> link_start, link_to;    // compressed rows of `links`
+  std::vector<int> valence, ring, free_nodes;
+  std::vector<std::uint8_t> measured;
+  std::vector<double> group_q;
+  std::vector<Quad> fan;
+};
+
+}  // namespace
+
 Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,
                         const Geometry* geometry, const ProjectionOptions& options, const std::vector<Node>& focus) {
+  thread_local ProjectionScratch sc;
   Projection p;
   const CollapsePlan plan = plan_collapse(m, remove, joins, geometry);
   p.removed = plan.remove.size();
@@ -20,143 +52,159 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
     return p;
   }
   p.legal = true;
-  // Node -> the node it becomes, and where the kept nodes go.
-  std::unordered_map<std::uint32_t, std::uint32_t> keep_of;
-  std::unordered_map<std::uint32_t, Vec3> pos;
-  std::unordered_map<std::uint32_t, std::size_t> group_of;
+  sc.local_of.clear();
+  sc.nodes.clear();
+  auto local = [&](std::uint32_t n) {
+    bool fresh = false;
+    int& l = sc.local_of.get(n, 0, &fresh);
+    if (fresh) {
+      l = static_cast<int>(sc.nodes.size());
+      LocalNode ln;
+      ln.node = n;
+      ln.after = l;
+      sc.nodes.push_back(ln);
+    }
+    return l;
+  };
+  // Each group's nodes become its kept node, which goes to the group's target.
   for (std::size_t g = 0; g < plan.groups.size(); ++g) {
     const MergeGroup& grp = plan.groups[g];
+    const int keep = local(grp.keep.idx());
     for (Node v : grp.nodes) {
-      keep_of[v.idx()] = grp.keep.idx();
-      group_of[v.idx()] = g;
+      const int l = local(v.idx());
+      sc.nodes[static_cast<std::size_t>(l)].after = keep;
+      sc.nodes[static_cast<std::size_t>(l)].group = static_cast<int>(g);
     }
-    pos[grp.keep.idx()] = grp.target;
+    sc.nodes[static_cast<std::size_t>(keep)].placed = true;
+    sc.nodes[static_cast<std::size_t>(keep)].pos = grp.target;
   }
-  std::vector<std::uint8_t> measured(plan.groups.size(), focus.empty() ? 1 : 0);
-  for (Node v : focus) {
-    auto it = group_of.find(v.idx());
-    if (it != group_of.end()) measured[it->second] = 1;
-  }
-  std::unordered_set<std::uint32_t> removed;
-  for (Quad q : plan.remove) removed.insert(q.idx());
+  sc.measured.assign(plan.groups.size(), focus.empty() ? 1 : 0);
+  for (Node v : focus)
+    if (const int* l = sc.local_of.find(v.idx()); l != nullptr && sc.nodes[static_cast<std::size_t>(*l)].group >= 0)
+      sc.measured[static_cast<std::size_t>(sc.nodes[static_cast<std::size_t>(*l)].group)] = 1;
+  sc.removed.clear();
+  for (Quad q : plan.remove) sc.removed.insert(q.idx());
+  auto after = [&](std::uint32_t n) { return sc.nodes[static_cast<std::size_t>(local(n))].after; };
 
   // The quads that survive around merged nodes, with their corners after the stitch.
-  struct Affected {
-    Quad q;
-    std::array<std::uint32_t, 4> c;
+  sc.affected.clear();
+  sc.seen.clear();
+  auto add_affected = [&](Quad q) {
+    Affected a{q, {}};
+    for (int k = 0; k < 4; ++k) a.c[static_cast<std::size_t>(k)] = after(m.corner(q, k).idx());
+    sc.affected.push_back(a);
   };
-  std::vector<Affected> affected;
-  std::unordered_set<std::uint32_t> seen;
-  std::vector<Quad> fan;
   for (std::size_t g = 0; g < plan.groups.size(); ++g) {
-    if (!measured[g]) continue;
+    if (!sc.measured[g]) continue;
     for (Node v : plan.groups[g].nodes) {
-      m.quads_around(v, fan);
-      for (Quad q : fan) {
-        if (removed.count(q.idx()) || !seen.insert(q.idx()).second) continue;
-        Affected a{q, {}};
-        for (int k = 0; k < 4; ++k) {
-          const std::uint32_t n = m.corner(q, k).idx();
-          auto it = keep_of.find(n);
-          a.c[static_cast<std::size_t>(k)] = it == keep_of.end() ? n : it->second;
-        }
-        affected.push_back(a);
-      }
+      m.quads_around(v, sc.fan);
+      for (Quad q : sc.fan)
+        if (!sc.removed.contains(q.idx()) && sc.seen.insert(q.idx())) add_affected(q);
     }
   }
-  auto position = [&](std::uint32_t n) -> const Vec3& {
-    auto it = pos.find(n);
-    return it == pos.end() ? m.position(Node(n)) : it->second;
+  auto position = [&](int l) -> const Vec3& {
+    const LocalNode& ln = sc.nodes[static_cast<std::size_t>(l)];
+    return ln.placed ? ln.pos : m.position(Node(ln.node));
   };
-  auto after = [&](std::uint32_t n) {
-    auto it = keep_of.find(n);
-    return it == keep_of.end() ? n : it->second;
+  auto is_kept = [&](int l) { return sc.nodes[static_cast<std::size_t>(l)].group >= 0 && sc.nodes[static_cast<std::size_t>(l)].after == l; };
+  auto interior_surface = [&](int l) {
+    const Node v(sc.nodes[static_cast<std::size_t>(l)].node);
+    return m.classification(v).dim == GeomDim::surface && !m.is_boundary(v);
   };
   // Valence of the merged nodes after the stitch.
-  std::unordered_map<std::uint32_t, int> valence;
-  for (const Affected& a : affected)
-    for (std::uint32_t n : a.c)
-      if (pos.count(n)) ++valence[n];
+  sc.valence.assign(sc.nodes.size(), 0);
+  for (const Affected& a : sc.affected)
+    for (int n : a.c)
+      if (is_kept(n)) ++sc.valence[static_cast<std::size_t>(n)];
   // Relax the merged interior nodes and their interior neighbours towards the mean of their
   // neighbours after the stitch: a stand-in for the smoothing that follows every pull. The quads
   // around the neighbours are measured too, since they move.
-  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> nbrs;
-  auto add_quad_links = [&](const std::array<std::uint32_t, 4>& c) {
-    for (int k = 0; k < 4; ++k) {
-      auto& list = nbrs[c[static_cast<std::size_t>(k)]];
-      list.push_back(c[static_cast<std::size_t>((k + 1) % 4)]);
-      list.push_back(c[static_cast<std::size_t>((k + 3) % 4)]);
+  sc.links.clear();
+  auto add_quad_links = [&](const std::array<int, 4>& c) {
+    for (std::size_t k = 0; k < 4; ++k) {
+      sc.links.emplace_back(c[k], c[(k + 1) % 4]);
+      sc.links.emplace_back(c[k], c[(k + 3) % 4]);
     }
   };
-  for (const Affected& a : affected) add_quad_links(a.c);
-  std::vector<std::uint32_t> ring;
-  for (const Affected& a : affected)
-    for (std::uint32_t n : a.c)
-      if (!pos.count(n)) ring.push_back(n);
-  std::sort(ring.begin(), ring.end());
-  ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-  std::vector<std::uint32_t> free_nodes;
-  for (auto& [n, list] : nbrs)
-    if (pos.count(n) && m.classification(Node(n)).dim == GeomDim::surface && !m.is_boundary(Node(n))) free_nodes.push_back(n);
-  for (std::uint32_t n : ring) {
-    const Node v(n);
-    if (m.classification(v).dim != GeomDim::surface || m.is_boundary(v)) continue;
-    m.quads_around(v, fan);
-    for (Quad q : fan) {
-      if (removed.count(q.idx()) || seen.count(q.idx())) continue;
-      seen.insert(q.idx());
-      Affected a{q, {}};
-      for (int k = 0; k < 4; ++k) a.c[static_cast<std::size_t>(k)] = after(m.corner(q, k).idx());
-      affected.push_back(a);
-      add_quad_links(a.c);
+  for (const Affected& a : sc.affected) add_quad_links(a.c);
+  sc.ring.clear();
+  sc.free_nodes.clear();
+  for (const Affected& a : sc.affected)
+    for (int n : a.c) {
+      if (!is_kept(n)) sc.ring.push_back(n);
+      else if (interior_surface(n)) sc.free_nodes.push_back(n);
     }
-    free_nodes.push_back(n);
+  // Ring nodes in increasing mesh order, as a sorted set of node indices gives them.
+  auto by_node = [&](int a, int b) { return sc.nodes[static_cast<std::size_t>(a)].node < sc.nodes[static_cast<std::size_t>(b)].node; };
+  std::sort(sc.ring.begin(), sc.ring.end(), by_node);
+  sc.ring.erase(std::unique(sc.ring.begin(), sc.ring.end()), sc.ring.end());
+  for (int n : sc.ring) {
+    if (!interior_surface(n)) continue;
+    m.quads_around(Node(sc.nodes[static_cast<std::size_t>(n)].node), sc.fan);
+    for (Quad q : sc.fan) {
+      if (sc.removed.contains(q.idx()) || !sc.seen.insert(q.idx())) continue;
+      add_affected(q);
+      add_quad_links(sc.affected.back().c);
+    }
+    sc.free_nodes.push_back(n);
   }
-  for (auto& [n, list] : nbrs) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
-  std::sort(free_nodes.begin(), free_nodes.end());
-  free_nodes.erase(std::unique(free_nodes.begin(), free_nodes.end()), free_nodes.end());
+  // Neighbour lists, compressed, each in increasing mesh order and without repeats (the order in
+  // which the relaxation sums them).
+  std::sort(sc.links.begin(), sc.links.end(), [&](const auto& x, const auto& y) {
+    return x.first != y.first ? x.first < y.first : sc.nodes[static_cast<std::size_t>(x.second)].node < sc.nodes[static_cast<std::size_t>(y.second)].node;
+  });
+  sc.links.erase(std::unique(sc.links.begin(), sc.links.end()), sc.links.end());
+  sc.link_start.assign(sc.nodes.size() + 1, 0);
+  for (const auto& [a, b] : sc.links) ++sc.link_start[static_cast<std::size_t>(a) + 1];
+  for (std::size_t i = 0; i < sc.nodes.size(); ++i) sc.link_start[i + 1] += sc.link_start[i];
+  sc.link_to.resize(sc.links.size());
+  for (std::size_t i = 0; i < sc.links.size(); ++i) sc.link_to[i] = sc.links[i].second;
+  std::sort(sc.free_nodes.begin(), sc.free_nodes.end(), by_node);
+  sc.free_nodes.erase(std::unique(sc.free_nodes.begin(), sc.free_nodes.end()), sc.free_nodes.end());
   for (int it = 0; it < options.relax_iterations; ++it)
-    for (std::uint32_t n : free_nodes) {
-      const auto& list = nbrs[n];
-      if (list.empty()) continue;
+    for (int n : sc.free_nodes) {
+      const int s = sc.link_start[static_cast<std::size_t>(n)], e = sc.link_start[static_cast<std::size_t>(n) + 1];
+      if (s == e) continue;
       Vec3 c = Vec3::Zero();
-      for (std::uint32_t o : list) c += position(o);
-      pos[n] = c / static_cast<double>(list.size());
+      for (int k = s; k < e; ++k) c += position(sc.link_to[static_cast<std::size_t>(k)]);
+      LocalNode& ln = sc.nodes[static_cast<std::size_t>(n)];
+      ln.pos = c / static_cast<double>(e - s);
+      ln.placed = true;
     }
   // Quality, overall and per group.
-  std::vector<double> group_q(plan.groups.size(), DBL_MAX);
+  sc.group_q.assign(plan.groups.size(), DBL_MAX);
   p.min_quality = DBL_MAX;
-  for (const Affected& a : affected) {
+  for (const Affected& a : sc.affected) {
     std::array<Vec3, 4> pts;
     bool degenerate = false;
-    for (int k = 0; k < 4; ++k) {
-      pts[static_cast<std::size_t>(k)] = position(a.c[static_cast<std::size_t>(k)]);
-      for (int j = 0; j < k; ++j) degenerate |= a.c[static_cast<std::size_t>(j)] == a.c[static_cast<std::size_t>(k)];
+    for (std::size_t k = 0; k < 4; ++k) {
+      pts[k] = position(a.c[k]);
+      for (std::size_t j = 0; j < k; ++j) degenerate |= a.c[j] == a.c[k];
     }
     const double sj = degenerate ? -1.0 : scaled_jacobian(pts, m.normal(a.q));
     p.min_quality = std::min(p.min_quality, sj);
-    for (std::uint32_t n : a.c) {
-      auto it = group_of.find(n);
-      if (it != group_of.end()) group_q[it->second] = std::min(group_q[it->second], sj);
+    for (int n : a.c) {
+      const int g = sc.nodes[static_cast<std::size_t>(n)].group;
+      if (g >= 0) sc.group_q[static_cast<std::size_t>(g)] = std::min(sc.group_q[static_cast<std::size_t>(g)], sj);
     }
   }
-  if (affected.empty()) p.min_quality = 1.0;
-  for (auto& [n, val] : valence)
-    if (m.classification(Node(n)).dim == GeomDim::surface && !m.is_boundary(Node(n))) {
-      p.max_valence = std::max(p.max_valence, val);
-      // A face open splits a node of valence v into two of about v/2 + 1.
-      for (int v = val; v >= 6; v = (v + 1) / 2 + 1) ++p.valence_repairs;
-    }
+  if (sc.affected.empty()) p.min_quality = 1.0;
+  sc.valence.resize(sc.nodes.size(), 0);  // nodes met around the ring after the count have none
+  for (std::size_t n = 0; n < sc.nodes.size(); ++n) {
+    const int val = sc.valence[n];
+    if (val == 0 || !interior_surface(static_cast<int>(n))) continue;
+    p.max_valence = std::max(p.max_valence, val);
+    // A face open splits a node of valence v into two of about v/2 + 1.
+    for (int v = val; v >= 6; v = (v + 1) / 2 + 1) ++p.valence_repairs;
+  }
   for (std::size_t g = 0; g < plan.groups.size(); ++g)
-    if (measured[g]) p.max_group = std::max(p.max_group, plan.groups[g].nodes.size());
+    if (sc.measured[g]) p.max_group = std::max(p.max_group, plan.groups[g].nodes.size());
   p.join_quality.resize(joins.size(), DBL_MAX);
-  for (std::size_t i = 0; i < joins.size(); ++i) {
-    auto it = group_of.find(joins[i].first.idx());
-    if (it != group_of.end()) p.join_quality[i] = group_q[it->second];
-  }
+  for (std::size_t i = 0; i < joins.size(); ++i)
+    if (const int* l = sc.local_of.find(joins[i].first.idx()); l != nullptr) {
+      const int g = sc.nodes[static_cast<std::size_t>(*l)].group;
+      if (g >= 0) p.join_quality[i] = sc.group_q[static_cast<std::size_t>(g)];
+    }
   return p;
 }
 

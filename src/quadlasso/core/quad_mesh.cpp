@@ -533,53 +533,54 @@ void QuadMesh::raw_set_high_water(std::size_t node_tag, std::size_t element_tag)
 
 bool QuadMesh::relink(const std::vector<Quad>& quads, const std::vector<Node>& extra_nodes) {
   bool ok = true;
-  // The live quads of the set, without repeats.
-  std::vector<Quad> live;
-  live.reserve(quads.size());
-  std::unordered_set<std::uint32_t> in_set;
-  in_set.reserve(quads.size() * 2);
+  RelinkScratch& sc = *relink_scratch_;
+  // The quads of the set, without repeats; the live ones sorted.
+  sc.in_set.clear();
+  sc.members.clear();
+  sc.live.clear();
   for (Quad q : quads)
-    if (q.idx() < quad_capacity() && in_set.insert(q.idx()).second && !is_deleted(q)) live.push_back(q);
-  std::sort(live.begin(), live.end());
+    if (q.idx() < quad_capacity() && sc.in_set.insert(q.idx())) {
+      sc.members.push_back(q);
+      if (!is_deleted(q)) sc.live.push_back(q);
+    }
+  std::sort(sc.live.begin(), sc.live.end());
+  auto in_set = [&](Quad q) { return sc.in_set.contains(q.idx()); };
 
-  std::unordered_map<std::uint64_t, std::uint32_t> local;
-  local.reserve(live.size() * 8);
-  for (Quad q : live)
+  sc.local.reset(sc.live.size() * 4);
+  for (Quad q : sc.live)
     for (int i = 0; i < 4; ++i) {
       const HalfEdge h = half_edge(q, i);
       if (from(h) == to(h)) continue;
-      if (!local.emplace(edge_key(from(h), to(h)), h.idx()).second) ok = false;  // directed edge twice
+      if (!sc.local.insert(edge_key(from(h), to(h)), h.idx())) ok = false;  // directed edge twice
     }
 
   // A twin pointing past the end belongs to a quad that was popped: it is gone.
   auto gone = [&](HalfEdge t) { return !t.is_valid() || t.idx() >= twin_.size() || is_deleted(quad_of(t)); };
   // Deleted quads of the set: detach them from neighbours outside the set.
-  for (std::uint32_t qi : in_set) {
-    const Quad q(qi);
-    if (qi >= quad_capacity() || !is_deleted(q)) continue;
+  for (Quad q : sc.members) {
+    if (!is_deleted(q)) continue;
     for (int i = 0; i < 4; ++i) {
       const HalfEdge h = half_edge(q, i);
       const HalfEdge t = twin_[h.idx()];
-      if (!gone(t) && !in_set.count(quad_of(t).idx()) && twin_[t.idx()] == h) twin_[t.idx()] = HalfEdge();
+      if (!gone(t) && !in_set(quad_of(t)) && twin_[t.idx()] == h) twin_[t.idx()] = HalfEdge();
       twin_[h.idx()] = HalfEdge();
     }
   }
-  for (Quad q : live)
+  for (Quad q : sc.live)
     for (int i = 0; i < 4; ++i) {
       const HalfEdge h = half_edge(q, i);
       const Node a = from(h), b = to(h);
       const HalfEdge old = twin_[h.idx()];
       HalfEdge now;
       if (a != b) {
-        auto it = local.find(edge_key(b, a));
-        if (it != local.end()) {
-          now = HalfEdge(it->second);
-        } else if (!gone(old) && !in_set.count(quad_of(old).idx()) && from(old) == b && to(old) == a) {
+        if (const std::uint32_t* t = sc.local.find(edge_key(b, a))) {
+          now = HalfEdge(*t);
+        } else if (!gone(old) && !in_set(quad_of(old)) && from(old) == b && to(old) == a) {
           now = old;
           twin_[old.idx()] = h;
         }
       }
-      if (!gone(old) && old != now && !in_set.count(quad_of(old).idx()) && twin_[old.idx()] == h) {
+      if (!gone(old) && old != now && !in_set(quad_of(old)) && twin_[old.idx()] == h) {
         // A neighbour outside the set lost its partner: it must now be a boundary edge, or the
         // edge is shared by three quads.
         twin_[old.idx()] = HalfEdge();
@@ -588,34 +589,35 @@ bool QuadMesh::relink(const std::vector<Quad>& quads, const std::vector<Node>& e
       twin_[h.idx()] = now;
     }
 
-  // Outgoing half-edges of every node involved.
-  std::unordered_map<std::uint32_t, HalfEdge> any_out;
-  for (std::uint32_t qi : in_set) {
-    if (qi >= quad_capacity()) continue;
-    const Quad q(qi);
-    for (int i = 0; i < 4; ++i) any_out.emplace(corner(q, i).idx(), HalfEdge());
-  }
+  // Outgoing half-edges of every node involved: any live outgoing half-edge of the set, else
+  // the node's current one if it still starts there outside the set.
+  sc.any_out.clear();
+  sc.nodes.clear();
+  auto involve = [&](Node v) {
+    bool fresh = false;
+    sc.any_out.get(v.idx(), HalfEdge(), &fresh);
+    if (fresh) sc.nodes.push_back(v.idx());
+  };
+  for (Quad q : sc.members)
+    for (int i = 0; i < 4; ++i) involve(corner(q, i));
   for (Node v : extra_nodes)
-    if (v.idx() < node_capacity()) any_out.emplace(v.idx(), HalfEdge());
-  for (Quad q : live)
+    if (v.idx() < node_capacity()) involve(v);
+  for (Quad q : sc.live)
     for (int i = 0; i < 4; ++i) {
-      auto& slot = any_out[corner(q, i).idx()];
+      HalfEdge& slot = sc.any_out.get(corner(q, i).idx(), HalfEdge());
       if (!slot.is_valid()) slot = half_edge(q, i);
     }
-  std::vector<std::uint32_t> nodes;
-  nodes.reserve(any_out.size());
-  for (auto& [v, h] : any_out) nodes.push_back(v);
-  std::sort(nodes.begin(), nodes.end());
-  for (std::uint32_t vi : nodes) {
+  std::sort(sc.nodes.begin(), sc.nodes.end());
+  for (std::uint32_t vi : sc.nodes) {
     const Node v(vi);
     if (node_deleted_[vi]) {
       node_he_[vi] = HalfEdge();
       continue;
     }
-    HalfEdge h = any_out[vi];
+    HalfEdge h = sc.any_out.get(vi, HalfEdge());
     if (!h.is_valid()) {
       const HalfEdge cur = node_he_[vi];
-      if (!gone(cur) && !in_set.count(quad_of(cur).idx()) && from(cur) == v) h = cur;
+      if (!gone(cur) && !in_set(quad_of(cur)) && from(cur) == v) h = cur;
     }
     compute_canonical_out(v, h);
   }

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "quadlasso/core/handles.h"
+#include "quadlasso/core/scratch.h"
 #include "quadlasso/core/vec3.h"
 
 namespace quadlasso {
@@ -230,6 +231,16 @@ class QuadMesh {
   std::map<int, SurfaceInfo> surfaces_;
   std::map<int, std::vector<int>> curve_points_;
   std::vector<int> model_points_;  // sorted
+
+  // Working memory of relink() (not copied with the mesh).
+  struct RelinkScratch {
+    StampSet in_set;
+    EdgeTable local;
+    StampMap<HalfEdge> any_out;
+    std::vector<Quad> members, live;
+    std::vector<std::uint32_t> nodes;
+  };
+  Scratch<RelinkScratch> relink_scratch_;
 
   std::size_t n_live_nodes_ = 0, n_live_quads_ = 0, n_live_lines_ = 0;
   std::size_t max_node_tag_ = 0, max_element_tag_ = 0;

@@ -14,18 +14,23 @@ Journal::Journal(QuadMesh& mesh) : mesh_(mesh) {}
 
 void Journal::capture(Node v) {
   if (!v.is_valid() || v.idx() >= mesh_.node_capacity()) return;
-  if (!captured_.insert(v.idx()).second) return;
+  if (!captured_.insert(v.idx())) return;
   touched_nodes_.push_back(v);
   if (mesh_.is_deleted(v)) return;
-  std::vector<Quad> fan;
-  mesh_.quads_around(v, fan);
-  for (Quad q : fan)
-    if (touched_set_.insert(q.idx()).second) touched_.push_back(q);
+  // The fan from the last consistent state, walked without a temporary list.
+  const HalfEdge start = mesh_.out_half_edge(v);
+  if (!start.is_valid()) return;
+  HalfEdge h = start;
+  for (int guard = 0; guard < (1 << 16); ++guard) {
+    touch_quad(quad_of(h));
+    h = mesh_.ccw_rotated(h);
+    if (!h.is_valid() || h == start) return;
+  }
 }
 
 void Journal::capture_quad(Quad q) {
   for (int i = 0; i < 4; ++i) capture(mesh_.corner(q, i));
-  if (touched_set_.insert(q.idx()).second) touched_.push_back(q);
+  touch_quad(q);
 }
 
 bool Journal::relink_batch() {
@@ -49,34 +54,36 @@ void Journal::end_batch() {
 
 bool Journal::check_batch(const CommitCheck& check) const {
   const QuadMesh& m = mesh_;
-  std::vector<Quad> live;
-  for (Quad q : touched_)
-    if (q.idx() < m.quad_capacity() && !m.is_deleted(q)) live.push_back(q);
-  std::unordered_map<std::uint32_t, int> incident;
-  std::map<std::array<std::uint32_t, 4>, int> seen;
-  for (Quad q : live) {
-    auto c = m.corners(q);
+  CheckScratch& sc = *check_scratch_;
+  sc.incident.clear();
+  sc.keys.clear();
+  for (Quad q : touched_) {
+    if (q.idx() >= m.quad_capacity() || m.is_deleted(q)) continue;
+    const auto c = m.corners(q);
     for (int a = 0; a < 4; ++a) {
       if (m.is_deleted(c[static_cast<std::size_t>(a)])) return false;  // a deleted node still in use
       for (int b = a + 1; b < 4; ++b)
         if (c[static_cast<std::size_t>(a)] == c[static_cast<std::size_t>(b)]) return false;  // degenerate
-      ++incident[c[static_cast<std::size_t>(a)].idx()];
+      ++sc.incident.get(c[static_cast<std::size_t>(a)].idx(), 0);
     }
     std::array<std::uint32_t, 4> key{c[0].idx(), c[1].idx(), c[2].idx(), c[3].idx()};
     std::sort(key.begin(), key.end());
-    if (++seen[key] > 1) return false;  // duplicated quad
+    sc.keys.push_back(key);
     if (check.require_positive && scaled_jacobian(m, q) <= check.min_scaled_jacobian) return false;
   }
+  std::sort(sc.keys.begin(), sc.keys.end());
+  if (std::adjacent_find(sc.keys.begin(), sc.keys.end()) != sc.keys.end()) return false;  // duplicated quad
   for (Node v : touched_nodes_) {
     if (v.idx() >= m.node_capacity() || m.is_deleted(v)) continue;
-    auto it = incident.find(v.idx());
-    const int n = it == incident.end() ? 0 : it->second;
+    const int* it = sc.incident.find(v.idx());
+    const int n = it == nullptr ? 0 : *it;
     if (n == 0) return false;  // a node that lost every quad must be deleted by the operation
     if (m.valence(v) != n) return false;  // the quads at v do not form one fan
     if (!check.allow_doublets && n <= 2 && !m.is_boundary(v)) return false;
   }
   // Line elements at the touched nodes: on mesh edges, none repeated.
   if (line_index_built_) {
+    sc.edge_lines.clear();
     for (Node v : touched_nodes_) {
       auto range = line_index_.equal_range(v.idx());
       for (auto it = range.first; it != range.second; ++it) {
@@ -85,22 +92,15 @@ bool Journal::check_batch(const CommitCheck& check) const {
         auto [a, b] = m.line_nodes(l);
         if (a == b || m.is_deleted(a) || m.is_deleted(b)) return false;
         if (!m.find_half_edge(a, b).is_valid() && !m.find_half_edge(b, a).is_valid()) return false;
+        const std::uint64_t lo = std::min(a.idx(), b.idx()), hi = std::max(a.idx(), b.idx());
+        sc.edge_lines.emplace_back((lo << 32) | hi, l.idx());
       }
     }
-    // Repeats: count distinct lines per edge.
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::unordered_set<std::uint32_t>> per_edge;
-    for (Node v : touched_nodes_) {
-      auto range = line_index_.equal_range(v.idx());
-      for (auto it = range.first; it != range.second; ++it) {
-        const Line l(it->second);
-        if (m.is_deleted(l)) continue;
-        auto [a, b] = m.line_nodes(l);
-        const std::pair<std::uint32_t, std::uint32_t> key = std::minmax(a.idx(), b.idx());
-        per_edge[{key.first, key.second}].insert(l.idx());
-      }
-    }
-    for (auto& [e, ls] : per_edge)
-      if (ls.size() > 1) return false;
+    // Repeats: two distinct lines on one edge (a line met from both its ends counts once).
+    std::sort(sc.edge_lines.begin(), sc.edge_lines.end());
+    sc.edge_lines.erase(std::unique(sc.edge_lines.begin(), sc.edge_lines.end()), sc.edge_lines.end());
+    for (std::size_t i = 1; i < sc.edge_lines.size(); ++i)
+      if (sc.edge_lines[i].first == sc.edge_lines[i - 1].first) return false;
   }
   return true;
 }
@@ -197,8 +197,7 @@ Quad Journal::add_quad(const std::array<Node, 4>& corners, int surface) {
   const Quad q = mesh_.raw_add_quad(corners, surface, mesh_.max_element_tag() + 1);
   r.index = q.idx();
   records_.push_back(r);
-  touched_set_.insert(q.idx());
-  touched_.push_back(q);
+  touch_quad(q);
   return q;
 }
 

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "quadlasso/core/quad_mesh.h"
+#include "quadlasso/core/scratch.h"
 
 namespace quadlasso {
 
@@ -103,16 +104,27 @@ class Journal {
   bool check_batch(const CommitCheck& check) const;
   void index_line(Line l, bool add);
   void ensure_line_index();
+  void touch_quad(Quad q) {
+    if (touched_set_.insert(q.idx())) touched_.push_back(q);
+  }
 
   QuadMesh& mesh_;
   std::vector<EditRecord> records_;
   // The open batch: captured nodes and the quads to re-link.
-  std::unordered_set<std::uint32_t> captured_;
-  std::unordered_set<std::uint32_t> touched_set_;
+  StampSet captured_;     // nodes (by index)
+  StampSet touched_set_;  // quads (by index)
   std::vector<Quad> touched_;
   std::vector<Node> touched_nodes_;
   bool in_transaction_ = false;
   // Node -> line elements.
+  // Working memory of check_batch.
+  struct CheckScratch {
+    StampMap<int> incident;
+    std::vector<std::array<std::uint32_t, 4>> keys;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> edge_lines;
+    std::vector<Quad> fan;
+  };
+  mutable Scratch<CheckScratch> check_scratch_;
   bool line_index_built_ = false;
   std::unordered_multimap<std::uint32_t, std::uint32_t> line_index_;
 };

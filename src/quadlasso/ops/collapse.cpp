@@ -1,79 +1,114 @@
 #include "quadlasso/ops/collapse.h"
 
 #include <algorithm>
-#include <map>
-#include <set>
-#include <unordered_map>
-#include <unordered_set>
 
 #include <fmt/format.h>
+
+#include "quadlasso/core/scratch.h"
 
 namespace quadlasso {
 
 namespace {
 
-struct UnionFind {
-  std::unordered_map<std::uint32_t, std::uint32_t> parent;
-  std::uint32_t find(std::uint32_t x) {
-    auto it = parent.find(x);
-    if (it == parent.end()) {
-      parent.emplace(x, x);
-      return x;
-    }
-    std::uint32_t r = x;
-    while (parent[r] != r) r = parent[r];
-    while (parent[x] != r) {
-      const std::uint32_t n = parent[x];
-      parent[x] = r;
-      x = n;
-    }
-    return r;
-  }
-  void join(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
 const char* dim_name(GeomDim d) {
   return d == GeomDim::point ? "model point" : d == GeomDim::curve ? "curve" : "surface";
+}
+
+// Working memory of plan_collapse, one per thread.
+struct PlanScratch {
+  std::vector<std::uint32_t> nodes;   // every joined node, sorted, once
+  std::vector<std::uint32_t> parent;  // union-find over positions in `nodes`
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> by_root;  // (root's node, node)
+  std::vector<std::uint32_t> removed;  // quads to remove, sorted
+  std::vector<Quad> fan;
+  std::vector<Node> points, curve_nodes, fixed;
+  std::vector<int> point_tags, curve_tags, surface_tags;
+};
+
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x) {
+  std::uint32_t r = x;
+  while (parent[r] != r) r = parent[r];
+  while (parent[x] != r) {
+    const std::uint32_t n = parent[x];
+    parent[x] = r;
+    x = n;
+  }
+  return r;
+}
+
+// The distinct values of `tags`, sorted (tags are few: a group's curves or points).
+void distinct(std::vector<int>& tags) {
+  std::sort(tags.begin(), tags.end());
+  tags.erase(std::unique(tags.begin(), tags.end()), tags.end());
 }
 
 }  // namespace
 
 CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
                            const std::vector<std::pair<Node, Node>>& joins, const Geometry* geometry) {
+  thread_local PlanScratch sc;
   CollapsePlan plan;
   plan.remove = remove;
   std::sort(plan.remove.begin(), plan.remove.end());
   plan.remove.erase(std::unique(plan.remove.begin(), plan.remove.end()), plan.remove.end());
-  UnionFind uf;
-  for (auto [a, b] : joins) uf.join(a.idx(), b.idx());
-  std::map<std::uint32_t, std::vector<Node>> by_root;
-  for (auto& [x, p] : uf.parent) by_root[uf.find(x)].push_back(Node(x));
+  // Joined nodes grouped by union-find; the lowest node index of a group is its root, and groups
+  // come in increasing order of their roots.
+  sc.nodes.clear();
+  for (auto [a, b] : joins) {
+    sc.nodes.push_back(a.idx());
+    sc.nodes.push_back(b.idx());
+  }
+  std::sort(sc.nodes.begin(), sc.nodes.end());
+  sc.nodes.erase(std::unique(sc.nodes.begin(), sc.nodes.end()), sc.nodes.end());
+  auto pos = [&](Node v) {
+    return static_cast<std::uint32_t>(std::lower_bound(sc.nodes.begin(), sc.nodes.end(), v.idx()) - sc.nodes.begin());
+  };
+  sc.parent.resize(sc.nodes.size());
+  for (std::uint32_t i = 0; i < sc.parent.size(); ++i) sc.parent[i] = i;
+  for (auto [a, b] : joins) {
+    const std::uint32_t ra = find_root(sc.parent, pos(a)), rb = find_root(sc.parent, pos(b));
+    if (ra != rb) sc.parent[std::max(ra, rb)] = std::min(ra, rb);  // positions follow node order
+  }
+  sc.by_root.clear();
+  for (std::uint32_t i = 0; i < sc.nodes.size(); ++i) sc.by_root.emplace_back(find_root(sc.parent, i), sc.nodes[i]);
+  std::sort(sc.by_root.begin(), sc.by_root.end());
 
-  for (auto& [root, nodes] : by_root) {
-    std::sort(nodes.begin(), nodes.end());
+  for (std::size_t g0 = 0; g0 < sc.by_root.size();) {
+    std::size_t g1 = g0;
+    while (g1 < sc.by_root.size() && sc.by_root[g1].first == sc.by_root[g0].first) ++g1;
     MergeGroup g;
-    g.nodes = nodes;
-    std::vector<Node> points, curve_nodes;
-    std::set<int> point_tags, curve_tags, surface_tags;
-    for (Node v : nodes) {
+    g.nodes.reserve(g1 - g0);
+    for (std::size_t k = g0; k < g1; ++k) g.nodes.push_back(Node(sc.by_root[k].second));
+    g0 = g1;
+    std::vector<Node>& points = sc.points;
+    std::vector<Node>& curve_nodes = sc.curve_nodes;
+    std::vector<int>& point_tags = sc.point_tags;
+    std::vector<int>& curve_tags = sc.curve_tags;
+    std::vector<int>& surface_tags = sc.surface_tags;
+    points.clear();
+    curve_nodes.clear();
+    point_tags.clear();
+    curve_tags.clear();
+    surface_tags.clear();
+    for (Node v : g.nodes) {
       const NodeClass& c = m.classification(v);
       if (c.dim == GeomDim::point) {
         points.push_back(v);
-        point_tags.insert(c.entity);
+        point_tags.push_back(c.entity);
       } else if (c.dim == GeomDim::curve) {
         curve_nodes.push_back(v);
-        curve_tags.insert(c.entity);
+        curve_tags.push_back(c.entity);
       } else {
-        surface_tags.insert(c.entity);
+        surface_tags.push_back(c.entity);
       }
     }
+    distinct(point_tags);
+    distinct(curve_tags);
+    distinct(surface_tags);
     // Fixed nodes (periodic ones) are kept like model points: at most one a group.
-    std::vector<Node> fixed;
-    for (Node v : nodes)
+    std::vector<Node>& fixed = sc.fixed;
+    fixed.clear();
+    for (Node v : g.nodes)
       if (m.is_fixed(v)) fixed.push_back(v);
     if (fixed.size() > 1 || (fixed.size() == 1 && !points.empty() && points[0] != fixed[0])) {
       const Node other = fixed.size() > 1 ? fixed[1] : points[0];
@@ -82,12 +117,12 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
       return plan;
     }
     if (point_tags.size() > 1) {
-      plan.refusal = fmt::format("it would merge model points {} and {} (nodes {} and {})", *point_tags.begin(),
-                                 *std::next(point_tags.begin()), m.tag(points[0]), m.tag(points[1]));
+      plan.refusal = fmt::format("it would merge model points {} and {} (nodes {} and {})", point_tags[0], point_tags[1],
+                                 m.tag(points[0]), m.tag(points[1]));
       return plan;
     }
     if (!points.empty()) {
-      const int p = *point_tags.begin();
+      const int p = point_tags[0];
       for (Node v : curve_nodes)
         if (!m.curve_has_point(m.classification(v).entity, p)) {
           plan.refusal = fmt::format("it would move node {} of curve {} onto model point {}, which does not bound it",
@@ -106,8 +141,8 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
       g.target = m.position(g.keep);
       g.cls = m.classification(g.keep);
     } else if (curve_tags.size() > 1) {
-      plan.refusal = fmt::format("it would merge nodes of curves {} and {} (nodes {} and {})", *curve_tags.begin(),
-                                 *std::next(curve_tags.begin()), m.tag(curve_nodes.front()), m.tag(curve_nodes.back()));
+      plan.refusal = fmt::format("it would merge nodes of curves {} and {} (nodes {} and {})", curve_tags[0], curve_tags[1],
+                                 m.tag(curve_nodes.front()), m.tag(curve_nodes.back()));
       return plan;
     } else if (!curve_nodes.empty()) {
       g.keep = curve_nodes[0];
@@ -136,15 +171,14 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
       }
     } else {
       if (surface_tags.size() > 1) {
-        plan.refusal = fmt::format("it would merge interior nodes of surfaces {} and {}", *surface_tags.begin(),
-                                   *std::next(surface_tags.begin()));
+        plan.refusal = fmt::format("it would merge interior nodes of surfaces {} and {}", surface_tags[0], surface_tags[1]);
         return plan;
       }
-      g.keep = nodes[0];
+      g.keep = g.nodes[0];
       g.cls = m.classification(g.keep);
       Vec3 c = Vec3::Zero();
-      for (Node v : nodes) c += m.position(v);
-      g.target = c / static_cast<double>(nodes.size());
+      for (Node v : g.nodes) c += m.position(v);
+      g.target = c / static_cast<double>(g.nodes.size());
     }
     if (fixed.size() == 1) {
       g.keep = fixed[0];
@@ -155,12 +189,9 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
   }
 
   // A node of the removed quads that keeps no quad and is not merged would be left alone.
-  std::unordered_set<std::uint32_t> removed;
-  for (Quad q : plan.remove) removed.insert(q.idx());
-  std::unordered_set<std::uint32_t> grouped;
-  for (const MergeGroup& g : plan.groups)
-    for (Node v : g.nodes) grouped.insert(v.idx());
-  std::vector<Quad> fan;
+  sc.removed.clear();
+  for (Quad q : plan.remove) sc.removed.push_back(q.idx());  // plan.remove is sorted
+  auto removed = [&](Quad q) { return std::binary_search(sc.removed.begin(), sc.removed.end(), q.idx()); };
   for (Quad q : plan.remove) {
     if (m.is_deleted(q)) {
       plan.refusal = fmt::format("quad {} is already deleted", m.tag(q));
@@ -168,12 +199,13 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
     }
     for (int k = 0; k < 4; ++k) {
       const Node v = m.corner(q, k);
-      if (grouped.count(v.idx())) continue;
-      m.quads_around(v, fan);
-      const bool keeps_one = std::any_of(fan.begin(), fan.end(), [&](Quad f) { return !removed.count(f.idx()); });
-      if (!keeps_one)
+      if (std::binary_search(sc.nodes.begin(), sc.nodes.end(), v.idx())) continue;
+      m.quads_around(v, sc.fan);
+      const bool keeps_one = std::any_of(sc.fan.begin(), sc.fan.end(), [&](Quad f) { return !removed(f); });
+      if (!keeps_one) {
         plan.refusal = fmt::format("it would leave {} node {} without quads", dim_name(m.classification(v).dim), m.tag(v));
-      if (!plan.ok()) return plan;
+        return plan;
+      }
     }
   }
   return plan;
@@ -188,33 +220,39 @@ bool is_collapse_ok(const QuadMesh& m, const std::vector<Quad>& remove, const st
 
 void apply_collapse_edits(Journal& j, const CollapsePlan& plan) {
   const QuadMesh& m = j.mesh();
-  std::unordered_map<std::uint32_t, Node> to_keep;
+  thread_local StampMap<Node> to_keep;
+  thread_local std::vector<Quad> affected, fan;
+  thread_local std::vector<Line> lines;
+  thread_local std::vector<std::pair<std::uint64_t, Line>> line_keys;
+  to_keep.clear();
   for (const MergeGroup& g : plan.groups)
-    for (Node v : g.nodes) to_keep[v.idx()] = g.keep;
-  // Quads at merged-away nodes, gathered before anything changes.
-  std::set<Quad> affected;
-  std::vector<Quad> fan;
+    for (Node v : g.nodes) to_keep.set(v.idx(), g.keep);
+  // Quads at merged-away nodes, gathered before anything changes, in increasing order.
+  affected.clear();
   for (const MergeGroup& g : plan.groups)
     for (Node v : g.nodes) {
       if (v == g.keep) continue;
       m.quads_around(v, fan);
-      affected.insert(fan.begin(), fan.end());
+      affected.insert(affected.end(), fan.begin(), fan.end());
     }
-  std::set<Line> lines;
+  std::sort(affected.begin(), affected.end());
+  affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+  lines.clear();
   for (const MergeGroup& g : plan.groups)
     for (Node v : g.nodes)
-      for (Line l : j.lines_at(v)) lines.insert(l);
+      for (Line l : j.lines_at(v)) lines.push_back(l);
+  std::sort(lines.begin(), lines.end());
+  lines.erase(std::unique(lines.begin(), lines.end()), lines.end());
 
-  const std::set<Quad> removed(plan.remove.begin(), plan.remove.end());
   for (Quad q : plan.remove) j.delete_quad(q);
   for (Quad q : affected) {
-    if (removed.count(q)) continue;
+    if (std::binary_search(plan.remove.begin(), plan.remove.end(), q)) continue;  // plan.remove is sorted
     auto c = m.corners(q);
     bool changed = false;
     for (Node& v : c) {
-      auto it = to_keep.find(v.idx());
-      if (it != to_keep.end() && it->second != v) {
-        v = it->second;
+      const Node* k = to_keep.find(v.idx());
+      if (k != nullptr && *k != v) {
+        v = *k;
         changed = true;
       }
     }
@@ -222,13 +260,12 @@ void apply_collapse_edits(Journal& j, const CollapsePlan& plan) {
   }
   // Lines follow their nodes; one whose ends merge disappears; two that now coincide become one
   // (the lower tag stays).
-  std::map<std::pair<std::uint32_t, std::uint32_t>, Line> kept_line;
+  auto map = [&](Node v) {
+    const Node* k = to_keep.find(v.idx());
+    return k == nullptr ? v : *k;
+  };
   for (Line l : lines) {
     auto [a, b] = m.line_nodes(l);
-    auto map = [&](Node v) {
-      auto it = to_keep.find(v.idx());
-      return it == to_keep.end() ? v : it->second;
-    };
     const Node a2 = map(a), b2 = map(b);
     if (a2 == b2) {
       j.delete_line(l);
@@ -236,15 +273,26 @@ void apply_collapse_edits(Journal& j, const CollapsePlan& plan) {
     }
     if (a2 != a || b2 != b) j.set_line_nodes(l, a2, b2);
   }
+  line_keys.clear();
   for (Line l : lines) {
     if (m.is_deleted(l)) continue;
     auto [a, b] = m.line_nodes(l);
-    const std::pair<std::uint32_t, std::uint32_t> key = std::minmax(a.idx(), b.idx());
-    auto [it, fresh] = kept_line.emplace(std::make_pair(key.first, key.second), l);
-    if (!fresh) {
-      if (m.tag(l) < m.tag(it->second)) std::swap(it->second, l);
-      j.delete_line(l);
+    const std::uint64_t lo = std::min(a.idx(), b.idx()), hi = std::max(a.idx(), b.idx());
+    line_keys.emplace_back((lo << 32) | hi, l);
+  }
+  // Per edge, in increasing line order: the line of lowest tag stays.
+  std::stable_sort(line_keys.begin(), line_keys.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (std::size_t i = 0; i < line_keys.size();) {
+    std::size_t e = i;
+    while (e < line_keys.size() && line_keys[e].first == line_keys[i].first) ++e;
+    if (e - i > 1) {
+      Line keep = line_keys[i].second;
+      for (std::size_t k = i + 1; k < e; ++k)
+        if (m.tag(line_keys[k].second) < m.tag(keep)) keep = line_keys[k].second;
+      for (std::size_t k = i; k < e; ++k)
+        if (line_keys[k].second != keep) j.delete_line(line_keys[k].second);
     }
+    i = e;
   }
   for (const MergeGroup& g : plan.groups)
     for (Node v : g.nodes)
