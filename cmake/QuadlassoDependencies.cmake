@@ -3,6 +3,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)  # coarsening runs pulls and smoothing on several threads
 
 # Gmsh ships no CMake package: find the header and the library.
 find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)

@@ -24,6 +24,7 @@ add_library(quadlasso
   quadlasso/coarsen/projection.cpp
   quadlasso/coarsen/corner_ops.cpp
   quadlasso/coarsen/pull.cpp
+  quadlasso/coarsen/patch.cpp
   quadlasso/coarsen/coarsen.cpp
   quadlasso/smooth/smooth.cpp
   quadlasso/io/atomic_file.cpp
@@ -39,7 +40,7 @@ add_library(quadlasso::quadlasso ALIAS quadlasso)
 target_include_directories(quadlasso PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(quadlasso PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(quadlasso PUBLIC Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 quadlasso_warnings(quadlasso)
 
 # quadlasso::gmsh — the only code that includes gmsh.h: meshing, exact geometry, size fields.

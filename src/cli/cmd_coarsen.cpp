@@ -40,6 +40,7 @@ struct CoarsenArgs {
   double ratio = -1, min_quality = 0.3;
   long long goal = -1, tolerance = -1;
   int max_passes = 0, max_valence = 5;
+  long long threads = -1;  // --threads (not given: every core)
   std::string size_field, geo;  // --size-field SPEC, --geo MODEL.geo
   std::string chain;            // --chain PREV.qlog
   double trigger = -1;          // --trigger (default 1.5 with --size-field)
@@ -122,6 +123,9 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--method", a->method, "lasso (section 4, default) or adaptive-chord (section 3)");
   cmd->add_option("--max-passes", a->max_passes, "stop after this many passes (default: until the goal is met)");
   cmd->add_option("--max-valence", a->max_valence, "no stitched interior node may get more quads (default 5)");
+  cmd->add_option("--threads", a->threads,
+                  "threads for the projection, the selection and the pulls (default: every core); the output is the same "
+                  "for any number");
   cmd->add_option("--quality-ops", a->quality_ops, "auto (default), none, or a list of edge-swap,face-open,template");
   cmd->add_option("--report", a->report, "write a JSON report of every pass");
   cmd->add_option("--svg", a->svg, "write a before/after picture with the region highlighted");
@@ -146,6 +150,7 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
     request.min_quality = a->min_quality;
     request.max_passes = a->max_passes;
     request.max_valence = a->max_valence;
+    if (a->threads != -1) request.threads = a->threads;
     request.method = a->method;
     request.quality_ops = a->quality_ops;
     const CheckedRequest checked = check_coarsen_request(request);

@@ -604,7 +604,7 @@ chain: with log, the log the mesh already has (the rest log of a region restore)
     continues it, so that one restore leads back to its original (the command's --chain).
 min_quality, max_passes, method ("lasso" or "adaptive-chord"), tolerance, trigger, max_valence,
     quality_ops: as the command's options of the same names.
-threads: threads for the pass engine (validated; coarsening runs on one thread in this build).
+threads: threads for the projection, the selection and the pulls (default: every core); the result is the same for any number.
 
 Returns the report as a dict: the keys of `quadlasso coarsen --report`.)";
 

@@ -8,11 +8,16 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 
 #include <fmt/format.h>
 
+#include "quadlasso/coarsen/patch.h"
+#include "quadlasso/coarsen/projection.h"
 #include "quadlasso/coarsen/pull.h"
+#include "quadlasso/core/parallel.h"
+#include "quadlasso/core/scratch.h"
 #include "quadlasso/core/errors.h"
 #include "quadlasso/core/quality.h"
 #include "quadlasso/smooth/smooth.h"
@@ -47,17 +52,6 @@ void region_quality(const QuadMesh& m, const Region& r, double& min_q, double& m
   mean_q = n ? sum / static_cast<double>(n) : 0;
 }
 
-// Nodes of live region quads may move.
-std::vector<std::uint8_t> movable_nodes(const QuadMesh& m, const Region& r) {
-  std::vector<std::uint8_t> mv(m.node_capacity(), 0);
-  for (std::size_t i = 0; i < r.in.size() && i < m.quad_capacity(); ++i) {
-    const Quad q(static_cast<std::uint32_t>(i));
-    if (!r.in[i] || m.is_deleted(q)) continue;
-    for (int k = 0; k < 4; ++k) mv[m.corner(q, k).idx()] = 1;
-  }
-  return mv;
-}
-
 using Edge = std::pair<std::uint32_t, std::uint32_t>;
 Edge edge_key(const std::pair<Node, Node>& e) {
   return {std::min(e.first.idx(), e.second.idx()), std::max(e.first.idx(), e.second.idx())};
@@ -67,13 +61,14 @@ Edge edge_key(const std::pair<Node, Node>& e) {
 // Its shape is kept in sorted flat arrays (a pass holds up to a hundred thousand candidates):
 // per quad the edges through which its lassos enter and leave it, its quads, and its nodes.
 struct Candidate {
-  std::vector<const LassoPlan*> plans;
+  std::vector<int> lassos;          //!< the pass's lassos it pulls
+  std::vector<std::uint8_t> ops;    //!< per lasso: with corner operations
   bool has_ops = false;
   std::vector<std::pair<std::uint32_t, Edge>> edges;  //!< (quad, edge), sorted
   std::vector<std::uint32_t> quads;                   //!< the quads of `edges`, sorted, once each
   std::vector<std::uint32_t> nodes;                   //!< corners of those quads, sorted, once each
-  std::size_t removed = 0;     //!< what its trial pull removed
-  double min_quality = 0;      //!< and the worst quality it left
+  std::size_t removed = 0;     //!< what its projection says its pull removes
+  double min_quality = 0;      //!< and the worst quality it leaves
   double shared = 0;  //!< half the quads it shares with partners it may be pulled with
   std::string origin;
 };
@@ -105,88 +100,119 @@ void seal_shape(Candidate& c) {
 
 bool has_quad(const Candidate& c, std::uint32_t q) { return std::binary_search(c.quads.begin(), c.quads.end(), q); }
 
-// Section 4.3: lassos pulled in one pass must not run side by side (no quad of one shares an edge
-// with a quad of the other), and where they share quads they must cross, or meet at a corner quad
-// they turn in from opposite sides: in each shared quad all their edges are different. Lassos with
-// corner operations share no quad (the operations would change the shared quads).
-bool compatible(const QuadMesh& m, const Candidate& first, const Candidate& second, std::size_t& shared) {
-  shared = 0;
-  // Both conditions are symmetric in the two candidates: the smaller one is walked, and looked up
-  // in the larger one's sorted arrays.
-  const bool swap = second.quads.size() < first.quads.size();
-  const Candidate& a = swap ? second : first;
-  const Candidate& b = swap ? first : second;
-  const auto& ea = a.edges;
-  const auto& eb = b.edges;
-  for (std::size_t i = 0; i < ea.size();) {
-    const std::uint32_t q = ea[i].first;
-    std::size_t i2 = i;
-    while (i2 < ea.size() && ea[i2].first == q) ++i2;
-    auto kb = std::lower_bound(eb.begin(), eb.end(), q, [](const auto& qe, std::uint32_t v) { return qe.first < v; });
-    if (kb == eb.end() || kb->first != q) {
+// Candidate `a`'s quads, each with the range of its entries in a.edges, for looking up many
+// candidates against it.
+struct Stamped {
+  const Candidate* c = nullptr;
+  StampMap<std::pair<std::uint32_t, std::uint32_t>> range;
+  void set(const Candidate& cand) {
+    c = &cand;
+    range.clear();
+    const auto& e = cand.edges;
+    for (std::size_t i = 0; i < e.size();) {
+      std::size_t i2 = i;
+      while (i2 < e.size() && e[i2].first == e[i].first) ++i2;
+      range.set(e[i].first, {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i2)});
       i = i2;
-      continue;
     }
-    if (a.has_ops || b.has_ops) return false;
-    const std::size_t k = static_cast<std::size_t>(kb - eb.begin());
-    std::size_t k2 = k;
-    while (k2 < eb.size() && eb[k2].first == q) ++k2;
-    // All edges different: no edge twice within either list (sorted: side by side) nor in both.
-    for (std::size_t x = i + 1; x < i2; ++x)
-      if (ea[x].second == ea[x - 1].second) return false;
-    for (std::size_t y = k + 1; y < k2; ++y)
-      if (eb[y].second == eb[y - 1].second) return false;
-    for (std::size_t x = i, y = k; x < i2 && y < k2;) {
-      if (ea[x].second == eb[y].second) return false;
-      if (ea[x].second < eb[y].second) ++x;
-      else ++y;
-    }
-    ++shared;
-    i = i2;
   }
-  // Side by side: a quad of one only and a quad of the other only sharing an edge.
-  for (std::uint32_t q : a.quads) {
-    if (has_quad(b, q)) continue;
-    for (int e = 0; e < 4; ++e) {
-      const HalfEdge t = m.twin(half_edge(Quad(q), e));
-      if (!t.is_valid()) continue;
-      const std::uint32_t r = quad_of(t).idx();
-      if (has_quad(b, r) && !has_quad(a, r)) return false;
-    }
+};
+
+// All edges of one quad different: none twice within either candidate's entries there (sorted:
+// a repeat is side by side) nor in both.
+bool distinct_edges(const std::vector<std::pair<std::uint32_t, Edge>>& ea, std::size_t i, std::size_t i2,
+                    const std::vector<std::pair<std::uint32_t, Edge>>& eb, std::size_t k, std::size_t k2) {
+  for (std::size_t x = i + 1; x < i2; ++x)
+    if (ea[x].second == ea[x - 1].second) return false;
+  for (std::size_t y = k + 1; y < k2; ++y)
+    if (eb[y].second == eb[y - 1].second) return false;
+  for (std::size_t x = i, y = k; x < i2 && y < k2;) {
+    if (ea[x].second == eb[y].second) return false;
+    if (ea[x].second < eb[y].second) ++x;
+    else ++y;
   }
   return true;
 }
 
-std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, std::vector<Candidate>& cands) {
-  // (node, candidate) for every node of every candidate, sorted: candidates that share a node sit
-  // side by side, in increasing order.
-  std::vector<std::pair<std::uint32_t, int>> at;
-  std::size_t total = 0;
-  for (const Candidate& c : cands) total += c.nodes.size();
-  at.reserve(total);
+// Section 4.3: lassos pulled in one pass must not run side by side (no quad of one shares an edge
+// with a quad of the other), and where they share quads they must cross, or meet at a corner quad
+// they turn in from opposite sides: in each shared quad all their edges are different. Lassos with
+// corner operations share no quad (the operations would change the shared quads). `shared`: the
+// quads they share. The relation is symmetric: `b` is walked, `a` looked up.
+bool compatible(const QuadMesh& m, const Stamped& a, const Candidate& b, std::size_t& shared) {
+  shared = 0;
+  const auto& ea = a.c->edges;
+  const auto& eb = b.edges;
+  for (std::size_t k = 0; k < eb.size();) {
+    const std::uint32_t q = eb[k].first;
+    std::size_t k2 = k;
+    while (k2 < eb.size() && eb[k2].first == q) ++k2;
+    if (const auto* ra = a.range.find(q)) {
+      if (a.c->has_ops || b.has_ops) return false;
+      if (!distinct_edges(ea, ra->first, ra->second, eb, k, k2)) return false;
+      ++shared;
+    } else {
+      // A quad of b only: a quad of a only beside it is side by side.
+      for (int e = 0; e < 4; ++e) {
+        const HalfEdge t = m.twin(half_edge(Quad(q), e));
+        if (!t.is_valid()) continue;
+        const std::uint32_t r = quad_of(t).idx();
+        if (a.range.contains(r) && !has_quad(b, r)) return false;
+      }
+    }
+    k = k2;
+  }
+  return true;
+}
+
+std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vector<Candidate*>& cands) {
+  // The candidates at each node, in compressed rows (each row increasing): candidates that touch
+  // share a node.
+  thread_local StampMap<std::uint32_t> row_of;
+  row_of.clear();
+  std::vector<std::uint32_t> count;
+  for (const Candidate* c : cands)
+    for (std::uint32_t v : c->nodes) {
+      bool fresh = false;
+      std::uint32_t& r = row_of.get(v, 0, &fresh);
+      if (fresh) {
+        r = static_cast<std::uint32_t>(count.size());
+        count.push_back(0);
+      }
+      ++count[r];
+    }
+  std::vector<std::uint32_t> start(count.size() + 1, 0);
+  for (std::size_t r = 0; r < count.size(); ++r) start[r + 1] = start[r] + count[r];
+  std::vector<int> at(start.back());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   for (std::size_t i = 0; i < cands.size(); ++i)
-    for (std::uint32_t v : cands[i].nodes) at.emplace_back(v, static_cast<int>(i));
-  std::sort(at.begin(), at.end());
-  // The touching pairs (a, b), a < b, in increasing order: the candidates after a's own entry in
-  // each of its nodes' runs, each once (stamped), sorted. Each pair is checked as it comes.
+    for (std::uint32_t v : cands[i]->nodes) at[fill[row_of.get(v, 0)]++] = static_cast<int>(i);
+  // The touching pairs (a, b), a < b, in increasing order: the candidates after a in each of its
+  // nodes' rows, each once (stamped), sorted. Each pair is checked as it comes.
   std::vector<std::pair<int, int>> conflicts;
   std::vector<int> stamp(cands.size(), -1), later;
+  thread_local Stamped sa;
   for (std::size_t a = 0; a < cands.size(); ++a) {
     later.clear();
-    for (std::uint32_t v : cands[a].nodes)
-      for (auto y = std::upper_bound(at.begin(), at.end(), std::make_pair(v, static_cast<int>(a)));
-           y != at.end() && y->first == v; ++y) {
-        const std::size_t b = static_cast<std::size_t>(y->second);
+    for (std::uint32_t v : cands[a]->nodes) {
+      const std::uint32_t r = row_of.get(v, 0);
+      const int* first = at.data() + start[r];
+      const int* last = at.data() + start[r + 1];
+      for (const int* y = std::upper_bound(first, last, static_cast<int>(a)); y != last; ++y) {
+        const std::size_t b = static_cast<std::size_t>(*y);
         if (stamp[b] == static_cast<int>(a)) continue;
         stamp[b] = static_cast<int>(a);
         later.push_back(static_cast<int>(b));
       }
+    }
+    if (later.empty()) continue;
     std::sort(later.begin(), later.end());
-    Candidate& ca = cands[a];
+    Candidate& ca = *cands[a];
+    sa.set(ca);
     for (int b : later) {
-      Candidate& cb = cands[static_cast<std::size_t>(b)];
+      Candidate& cb = *cands[static_cast<std::size_t>(b)];
       std::size_t shared = 0;
-      if (!compatible(m, ca, cb, shared)) {
+      if (!compatible(m, sa, cb, shared)) {
         conflicts.emplace_back(static_cast<int>(a), b);
         continue;
       }
@@ -197,21 +223,13 @@ std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, std::vector<Can
   return conflicts;
 }
 
-bool lasso_alive(const QuadMesh& m, const RungLasso& l) {
-  for (Quad q : l.quads)
-    if (m.is_deleted(q)) return false;
-  for (auto [a, b] : l.joins())
-    if (m.is_deleted(a) || m.is_deleted(b)) return false;
-  return true;
-}
-
 }  // namespace
 
 namespace {
 
-// One part of what is being coarsened: its quads (flags per quad index) and what it should lose.
+// One part of what is being coarsened: its quads and what it should lose.
 struct Part {
-  std::vector<std::uint8_t> in;
+  std::vector<Quad> quads;  // live, increasing
   std::size_t goal = 0, tolerance = 0;
 };
 
@@ -221,222 +239,529 @@ struct PassContext {
   const CoarsenOptions& opt;
   const Geometry* geometry;
   PlanOptions po;
-  std::vector<std::uint8_t> all;  // union of the parts: the quads that may change this pass
 };
 
+int thread_count(const CoarsenOptions& opt) { return opt.threads > 0 ? opt.threads : hardware_threads(); }
+
+// A lasso of the pass, with what its projection says its pull gives.
+struct PassLasso {
+  Lasso lasso;
+  int part = 0;
+  Projection plain;          // the plain stitch, projected
+  bool plain_ok = false;     // offered without corner operations
+  bool ops_ok = false;       // offered with corner operations (planned again at pull time)
+  std::size_t plain_removed = 0, ops_removed = 0;
+  double ops_quality = 0;
+};
+
+// The quads and nodes the journal records since `mark` changed (by index): what a pass has
+// touched so far. Quads whose corners changed, were removed or made; nodes moved, merged or made.
+struct Touched {
+  StampSet quads, nodes;
+};
+void touched_since(const Journal& j, std::size_t mark, Touched& t) {
+  t.quads.clear();
+  t.nodes.clear();
+  const auto& recs = j.records();
+  for (std::size_t r = mark; r < recs.size(); ++r) {
+    const EditRecord& rec = recs[r];
+    switch (rec.kind) {
+      case EditRecord::Kind::add_quad:
+      case EditRecord::Kind::delete_quad:
+      case EditRecord::Kind::set_corners:
+        t.quads.insert(rec.index);
+        break;
+      case EditRecord::Kind::add_node:
+      case EditRecord::Kind::delete_node:
+      case EditRecord::Kind::move_node:
+      case EditRecord::Kind::set_class:
+        t.nodes.insert(rec.index);
+        break;
+      default:
+        break;
+    }
+  }
+}
+
+// A chosen set of candidates pulled together (they touch), and where it lies.
+struct Cluster {
+  std::vector<int> candidates;
+  PatchPull pull;
+  std::vector<Quad> seeds;  // its lassos' quads
+  Vec3 lo = Vec3::Constant(DBL_MAX), hi = Vec3::Constant(-DBL_MAX);
+  double size = 0;  // mean square root of its quads' areas
+  std::size_t projected_removed = 0;
+  double projected_quality = 0;
+  bool accepted = false;
+};
+
+// What the pulls of a pass did, summed.
+struct PullTally {
+  std::size_t pulled = 0, refused = 0, removed = 0, projected = 0, overestimated = 0;
+  std::size_t edge_swaps = 0, face_opens = 0, templates = 0;
+};
+
+// Pulls the clusters through patches: big clusters one at a time, small ones in batches of
+// patches that share no quad, worked on in parallel and written in a fixed order (see patch.h).
+void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::vector<std::uint8_t>& movable,
+                   PassReport& pr, PullTally& tally) {
+  Journal& j = ctx.j;
+  const QuadMesh& m = j.mesh();
+  const CoarsenOptions& opt = ctx.opt;
+  const int threads = thread_count(opt);
+  if (clusters.empty()) return;
+  j.build_line_index();
+  PatchOptions popt;
+  popt.radius = 4;
+  popt.plan = ctx.po;
+  popt.pull.smooth_iterations = opt.smooth_iterations;
+  popt.pull.max_valence = opt.max_valence;
+  popt.pull.smooth_rings = 2;
+  popt.geometry = ctx.geometry;
+  popt.movable = &movable;
+
+  // Where each cluster lies, and the grid of tiles: cells of 32 quad sizes; a cluster wider than
+  // 12 quad sizes is big and gets a patch of its own.
+  double h_sum = 0;
+  std::size_t h_n = 0;
+  for (Cluster& c : clusters) {
+    double s = 0;
+    for (Quad q : c.seeds) {
+      for (int k = 0; k < 4; ++k) {
+        const Vec3& p = m.position(m.corner(q, k));
+        c.lo = c.lo.cwiseMin(p);
+        c.hi = c.hi.cwiseMax(p);
+      }
+      s += std::sqrt(std::abs(m.area(q)));
+    }
+    c.size = c.seeds.empty() ? 0 : s / static_cast<double>(c.seeds.size());
+    h_sum += s;
+    h_n += c.seeds.size();
+  }
+  const double h = h_n ? h_sum / static_cast<double>(h_n) : 1.0;
+  const double cell = 32 * h;
+  std::vector<int> big;
+  // (colour, cell x, y, z, cluster) for the small ones: tiles are runs of one cell.
+  std::vector<std::tuple<int, long, long, long, int>> placed;
+  for (std::size_t i = 0; i < clusters.size(); ++i) {
+    const Cluster& c = clusters[i];
+    const Vec3 extent = c.hi - c.lo;
+    if (!(extent.maxCoeff() <= 12 * h) || !(h > 0)) {
+      big.push_back(static_cast<int>(i));
+      continue;
+    }
+    const Vec3 centre = 0.5 * (c.lo + c.hi);
+    const long x = static_cast<long>(std::floor(centre.x() / cell));
+    const long y = static_cast<long>(std::floor(centre.y() / cell));
+    const long z = static_cast<long>(std::floor(centre.z() / cell));
+    const int colour = static_cast<int>((x & 1) | ((y & 1) << 1) | ((z & 1) << 2));
+    placed.emplace_back(colour, x, y, z, static_cast<int>(i));
+  }
+  std::sort(placed.begin(), placed.end());
+  // Batches of tiles: each big cluster alone, then the tiles of each colour.
+  std::vector<std::vector<std::vector<int>>> batches;
+  for (int b : big) batches.push_back({{b}});
+  for (std::size_t k = 0; k < placed.size();) {
+    std::vector<std::vector<int>> batch;
+    const int colour = std::get<0>(placed[k]);
+    while (k < placed.size() && std::get<0>(placed[k]) == colour) {
+      std::vector<int> tile;
+      const auto key = std::make_tuple(std::get<1>(placed[k]), std::get<2>(placed[k]), std::get<3>(placed[k]));
+      while (k < placed.size() && std::get<0>(placed[k]) == colour &&
+             std::make_tuple(std::get<1>(placed[k]), std::get<2>(placed[k]), std::get<3>(placed[k])) == key) {
+        tile.push_back(std::get<4>(placed[k]));
+        ++k;
+      }
+      batch.push_back(std::move(tile));
+    }
+    batches.push_back(std::move(batch));
+  }
+
+  auto write = [&](const std::vector<int>& tile, const PatchResult& res) {
+    PatchMap map;
+    tally.refused += res.refused_lassos;
+    std::vector<std::uint8_t> pull_ok(tile.size(), 0);
+    for (const PatchDelta& d : res.deltas) {
+      const std::size_t mark = j.mark();
+      if (!apply_patch_delta(j, res, d, map)) {
+        // The mesh refused it: the rest of the patch may build on it, so it goes too.
+        std::size_t rest = 0;
+        for (const PatchDelta& e : res.deltas)
+          if (&e >= &d) rest += e.lassos;
+        tally.refused += rest;
+        break;
+      }
+      pr.group_marks.push_back(mark);
+      pull_ok[d.pull] = 1;
+      tally.pulled += d.lassos;
+      tally.removed += d.removed;
+      tally.edge_swaps += d.edge_swaps;
+      tally.face_opens += d.face_opens;
+      tally.templates += d.templates;
+      const Cluster& c = clusters[static_cast<std::size_t>(tile[d.pull])];
+      if (d.lassos == c.pull.lassos.size()) {
+        tally.projected += c.projected_removed;
+        if (d.min_quality < c.projected_quality - 0.05) ++tally.overestimated;
+      }
+    }
+    for (std::size_t i = 0; i < tile.size(); ++i) clusters[static_cast<std::size_t>(tile[i])].accepted = pull_ok[i] != 0;
+  };
+  auto pulls_of = [&](const std::vector<int>& tile, std::vector<Quad>& seeds) {
+    std::vector<PatchPull> pulls;
+    seeds.clear();
+    for (int c : tile) {
+      pulls.push_back(clusters[static_cast<std::size_t>(c)].pull);
+      seeds.insert(seeds.end(), clusters[static_cast<std::size_t>(c)].seeds.begin(), clusters[static_cast<std::size_t>(c)].seeds.end());
+    }
+    return pulls;
+  };
+
+  std::vector<std::vector<int>> deferred;
+  StampSet claimed;
+  for (const auto& batch : batches) {
+    const std::size_t n = batch.size();
+    std::vector<std::vector<Quad>> quads(n);
+    std::vector<std::vector<PatchPull>> pulls(n);
+    parallel_for(n, threads, [&](std::size_t t) {
+      std::vector<Quad> seeds;
+      pulls[t] = pulls_of(batch[t], seeds);
+      quads[t] = patch_quads(m, seeds, popt.radius);
+    });
+    // Patches of one batch must share no quad: one that meets an earlier one waits.
+    claimed.clear();
+    std::vector<std::size_t> go;
+    for (std::size_t t = 0; t < n; ++t) {
+      bool free = true;
+      for (Quad q : quads[t]) free = free && !claimed.contains(q.idx());
+      if (!free) {
+        deferred.push_back(batch[t]);
+        continue;
+      }
+      for (Quad q : quads[t]) claimed.insert(q.idx());
+      go.push_back(t);
+    }
+    std::vector<PatchResult> results(go.size());
+    parallel_for(go.size(), threads, [&](std::size_t k) { results[k] = work_patch(j, quads[go[k]], pulls[go[k]], popt); });
+    for (std::size_t k = 0; k < go.size(); ++k) write(batch[go[k]], results[k]);
+  }
+  for (const std::vector<int>& tile : deferred) {
+    std::vector<Quad> seeds;
+    const std::vector<PatchPull> pulls = pulls_of(tile, seeds);
+    write(tile, work_patch(j, patch_quads(m, seeds, popt.radius), pulls, popt));
+  }
+}
+
 // One pass over several parts: candidates, projection and selection per part (each with its own
-// goal), then every chosen pull, then smoothing. Returns the quads removed.
+// goal), then every chosen pull (in patches, on several threads), then a repair round where
+// pulls were refused.
 void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   Journal& j = ctx.j;
   QuadMesh& m = j.mesh();
   const CoarsenOptions& opt = ctx.opt;
   const Geometry* geometry = ctx.geometry;
   const PlanOptions& po = ctx.po;
-  Region region;
-  region.in = ctx.all;
+  const int threads = thread_count(opt);
+  const std::size_t pass_mark = j.mark();
+  const double floor = opt.min_quality;
+  // The quality the selection sees for a candidate projected below the floor: just under it, so
+  // that sets of candidates projected above it win whenever they reach the goal.
+  const double uncertain = floor - 0.05;
+  const bool adaptive = opt.method == CoarsenMethod::adaptive_chord;
+
+  // Which part each quad is in (1-based), and the nodes that may move: those of region quads.
+  std::vector<std::int32_t> label(m.quad_capacity(), 0);
+  std::vector<std::uint8_t> movable(m.node_capacity(), 0);
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    for (Quad q : parts[p].quads) {
+      label[q.idx()] = static_cast<std::int32_t>(p + 1);
+      for (int k = 0; k < 4; ++k) movable[m.corner(q, k).idx()] = 1;
+    }
+
+  // Candidates, part by part (in parallel).
+  auto t = Clock::now();
+  CandidateOptions co = opt.candidates;
+  if (adaptive) co.small_rings = false;
+  std::vector<std::vector<Lasso>> found(parts.size());
+  parallel_for(parts.size(), threads, [&](std::size_t p) {
+    if (parts[p].goal <= parts[p].tolerance) return;
+    found[p] = candidate_lassos(m, QuadSet{&parts[p].quads, &label, static_cast<std::int32_t>(p + 1)}, co);
+    if (adaptive)
+      found[p].erase(std::remove_if(found[p].begin(), found[p].end(), [](const Lasso& l) { return l.origin != "concentric 0"; }),
+                     found[p].end());
+  });
+  std::vector<PassLasso> lassos;
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    for (Lasso& l : found[p]) {
+      PassLasso pl;
+      pl.lasso = std::move(l);
+      pl.part = static_cast<int>(p);
+      lassos.push_back(std::move(pl));
+    }
+  found.clear();
+  pr.candidates += lassos.size();
+  pr.seconds_candidates += since(t);
+
+  // Projection of every lasso's plain stitch (in parallel: it only reads the mesh). Where it falls
+  // short, and operations may help, the corner operations are planned for real (serially: their
+  // trials go through the journal), up to a budget of lasso quads a pass.
+  t = Clock::now();
+  parallel_for(lassos.size(), threads, [&](std::size_t i) {
+    PassLasso& pl = lassos[i];
+    pl.plain = project_pull(m, pl.lasso.quads, pl.lasso.joins(m), geometry, po.projection);
+    const Projection& pj = pl.plain;
+    pl.plain_removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
+    // The projection errs on the safe side (its relaxation is cruder than the smoothing, and it
+    // measures a node of valence 6 or more before the repair splits it): a stitch projected below
+    // the floor is still offered, as uncertain, and the real pull decides.
+    pl.plain_ok = !adaptive && pj.legal && pl.plain_removed > 0;
+  });
+  // (planned in patches, in parallel: a plan tries its operations for real, on its own copy)
+  std::vector<std::size_t> to_plan;
+  std::size_t planned = 0;
+  for (std::size_t i = 0; i < lassos.size(); ++i) {
+    const Projection& pj = lassos[i].plain;
+    if (!pj.legal || !po.ops.any()) continue;
+    const bool short_of = pj.min_quality < floor || pj.max_valence >= 6 || po.ops.everywhere || po.ops.straighten;
+    if (!short_of || planned >= opt.plan_budget) continue;
+    planned += lassos[i].lasso.size();
+    to_plan.push_back(i);
+  }
+  j.build_line_index();
+  parallel_for(to_plan.size(), threads, [&](std::size_t k) {
+    PassLasso& pl = lassos[to_plan[k]];
+    const PatchPlan plan = plan_in_patch(j, pl.lasso, 3, geometry, po);
+    if (!plan.legal || (adaptive && plan.corners_left > 0)) return;
+    if (!plan.has_ops && !adaptive) return;  // nothing helps: the plain stitch is all there is
+    pl.ops_removed = plan.removed;
+    pl.ops_quality = plan.quality;
+    pl.ops_ok = plan.removed > 0;
+  });
+  // The candidates of the selection: each lasso plain and with operations where they are offered,
+  // and each lattice of small rings as a whole (pulled together, the corner quads its rings share
+  // are removed once).
   std::vector<Candidate> cands;
-  std::deque<LassoPlan> plans;  // stable addresses
-  std::vector<int> chosen;
-  const std::vector<std::uint8_t> movable = movable_nodes(m, region);
-  PullOptions pull_opt;
-  pull_opt.smooth_iterations = opt.smooth_iterations;
-  pull_opt.max_valence = opt.max_valence;
-  pull_opt.movable = &movable;
-  for (Part& part : parts) {
-    if (part.goal <= part.tolerance) continue;
-    const std::size_t first = cands.size();
-    // Candidates.
-    auto t = Clock::now();
-    CandidateOptions co = opt.candidates;
-    if (opt.method == CoarsenMethod::adaptive_chord) co.small_rings = false;
-    std::vector<Lasso> lassos = candidate_lassos(m, part.in, co);
-    if (opt.method == CoarsenMethod::adaptive_chord)
-      lassos.erase(std::remove_if(lassos.begin(), lassos.end(), [](const Lasso& l) { return l.origin != "concentric 0"; }),
-                   lassos.end());
-    pr.candidates += lassos.size();
-    pr.seconds_candidates += since(t);
-
-    // Projection, with corner operations, then each pull tried for real and undone (the journal
-    // makes that exact): the selection sees what each pull alone gives. A lasso whose corner
-    // operations cost quads is offered without them too, and a lattice of small rings also as a
-    // whole (pulled together, its shared corner quads are removed once): the selection chooses.
-    t = Clock::now();
-    std::map<int, std::vector<const LassoPlan*>> families;
-    for (const Lasso& l : lassos) {
-      LassoPlan p = plan_lasso(j, l, geometry, po);
-      if (!p.projection.legal) continue;
-      if (opt.method == CoarsenMethod::adaptive_chord && p.corners_left > 0) continue;
-      std::vector<LassoPlan> variants;
-      if (!p.ops.empty() && opt.method == CoarsenMethod::lasso) {
-        LassoPlan plain;
-        plain.lasso = to_rungs(m, l);
-        plain.projection = p.projection;
-        variants.push_back(std::move(plain));
-      }
-      variants.push_back(std::move(p));
-      for (LassoPlan& v : variants) {
-        PullOutcome trial = try_pull(j, v, geometry, pull_opt);
-        if (!trial.ok || trial.removed == 0 || trial.min_quality < opt.min_quality) continue;
-        v.removed = trial.removed;
-        plans.push_back(std::move(v));
-        const LassoPlan* pp = &plans.back();
-        Candidate c;
-        c.plans = {pp};
-        c.has_ops = !pp->ops.empty();
-        c.origin = pp->lasso.origin;
-        add_shape(m, c, pp->lasso);
-        seal_shape(c);
-        c.removed = trial.removed;
-        c.min_quality = trial.min_quality;
-        cands.push_back(std::move(c));
-        if (pp->lasso.family >= 0 && pp->ops.empty()) families[pp->lasso.family].push_back(pp);
-      }
-    }
-    for (auto& [family, members] : families) {
-      if (members.size() < 2) continue;
-      PullOutcome trial;
-      {
-        const std::size_t mark = j.mark();
-        trial = pull_lassos(j, members, geometry, pull_opt);
-        j.undo_to(mark);
-      }
-      if (!trial.ok || trial.removed == 0 || trial.min_quality < opt.min_quality) continue;
+  std::vector<int> cand_part;
+  std::map<std::pair<int, int>, std::vector<int>> families;  // (part, family) -> lassos
+  for (std::size_t i = 0; i < lassos.size(); ++i) {
+    const PassLasso& pl = lassos[i];
+    for (int with_ops = 0; with_ops < 2; ++with_ops) {
+      if (with_ops ? !pl.ops_ok : !pl.plain_ok) continue;
       Candidate c;
-      c.plans = members;
-      c.origin = fmt::format("lattice of {} rings", members.size());
-      for (const LassoPlan* p : members) add_shape(m, c, p->lasso);
-      seal_shape(c);
-      c.removed = trial.removed;
-      c.min_quality = trial.min_quality;
+      c.lassos = {static_cast<int>(i)};
+      c.ops = {static_cast<std::uint8_t>(with_ops)};
+      c.has_ops = with_ops != 0;
+      c.origin = pl.lasso.origin;
+      c.removed = with_ops ? pl.ops_removed : pl.plain_removed;
+      c.min_quality = with_ops ? pl.ops_quality : pl.plain.min_quality;
+      if (c.min_quality < floor) c.min_quality = uncertain;
       cands.push_back(std::move(c));
+      cand_part.push_back(pl.part);
     }
-    pr.feasible += cands.size() - first;
-    pr.seconds_projection += since(t);
+    if (pl.lasso.family >= 0 && pl.plain_ok) families[{pl.part, pl.lasso.family}].push_back(static_cast<int>(i));
+  }
+  std::vector<std::vector<int>> fams;
+  std::vector<int> fam_part;
+  for (auto& [key, members] : families)
+    if (members.size() >= 2) {
+      fams.push_back(members);
+      fam_part.push_back(key.first);
+    }
+  std::vector<Projection> fam_proj(fams.size());
+  parallel_for(fams.size(), threads, [&](std::size_t f) {
+    std::vector<Quad> quads;
+    std::vector<std::pair<Node, Node>> joins;
+    for (int i : fams[f]) {
+      const Lasso& l = lassos[static_cast<std::size_t>(i)].lasso;
+      quads.insert(quads.end(), l.quads.begin(), l.quads.end());
+      const auto js = l.joins(m);
+      joins.insert(joins.end(), js.begin(), js.end());
+    }
+    fam_proj[f] = project_pull(m, quads, joins, geometry, po.projection);
+  });
+  for (std::size_t f = 0; f < fams.size(); ++f) {
+    const Projection& pj = fam_proj[f];
+    const std::size_t removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
+    if (!pj.legal || removed == 0 || pj.min_quality < floor) continue;  // a whole lattice is no gamble
+    Candidate c;
+    c.lassos = fams[f];
+    c.ops.assign(fams[f].size(), 0);
+    c.origin = fmt::format("lattice of {} rings", fams[f].size());
+    c.removed = removed;
+    c.min_quality = pj.min_quality;
+    cands.push_back(std::move(c));
+    cand_part.push_back(fam_part[f]);
+  }
+  parallel_for(cands.size(), threads, [&](std::size_t i) {
+    for (int l : cands[i].lassos) add_shape(m, cands[i], to_rungs(m, lassos[static_cast<std::size_t>(l)].lasso));
+    seal_shape(cands[i]);
+  });
+  pr.feasible += cands.size();
+  pr.seconds_projection += since(t);
 
-    // Selection (section 4.3), for this part's goal.
-    t = Clock::now();
-    std::vector<Candidate> mine(std::make_move_iterator(cands.begin() + static_cast<std::ptrdiff_t>(first)),
-                                std::make_move_iterator(cands.end()));
-    cands.resize(first);
+  // Selection (section 4.3), part by part (in parallel), for each part's goal.
+  t = Clock::now();
+  std::vector<std::vector<int>> of_part(parts.size());
+  for (std::size_t i = 0; i < cands.size(); ++i) of_part[static_cast<std::size_t>(cand_part[i])].push_back(static_cast<int>(i));
+  std::vector<Selection> sels(parts.size());
+  std::vector<std::vector<std::pair<int, int>>> part_conflicts(parts.size());
+  parallel_for(parts.size(), threads, [&](std::size_t p) {
+    if (of_part[p].empty()) return;
+    std::vector<Candidate*> mine;
+    for (int i : of_part[p]) mine.push_back(&cands[static_cast<std::size_t>(i)]);
     SelectionProblem sp;
-    sp.goal = part.goal;
-    sp.tolerance = part.tolerance;
-    sp.min_quality = opt.min_quality;
+    sp.goal = parts[p].goal;
+    sp.tolerance = parts[p].tolerance;
+    sp.min_quality = uncertain;
     sp.conflicts = conflicts_of(m, mine);
-    for (const Candidate& c : mine) {
+    for (const Candidate* c : mine) {
       // Quads shared with possible partners count half: the selection adds counts up.
-      const double est = static_cast<double>(c.removed) - c.shared;
-      sp.candidates.push_back({static_cast<std::size_t>(std::max(1.0, std::round(est))), c.min_quality});
+      const double est = static_cast<double>(c->removed) - c->shared;
+      sp.candidates.push_back({static_cast<std::size_t>(std::max(1.0, std::round(est))), c->min_quality});
     }
-    const Selection sel = select_lassos(sp, opt.selection);
+    sels[p] = select_lassos(sp, opt.selection);
+    part_conflicts[p] = std::move(sp.conflicts);
+  });
+  std::vector<int> chosen;
+  std::vector<std::uint8_t> is_chosen(cands.size(), 0);
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    const Selection& sel = sels[p];
+    if (of_part[p].empty()) continue;
     pr.bb_nodes += sel.nodes_explored;
     pr.bb_optimal = pr.bb_optimal && sel.optimal;
     pr.bb_components += sel.components;
-    pr.chosen += sel.chosen.size();
     if (!sel.chosen.empty())
-      pr.projected_min_quality = pr.chosen == sel.chosen.size() ? sel.min_quality : std::min(pr.projected_min_quality, sel.min_quality);
-    for (int c : sel.chosen) chosen.push_back(static_cast<int>(first) + c);
-    for (Candidate& c : mine) cands.push_back(std::move(c));
-    pr.seconds_selection += since(t);
+      pr.projected_min_quality = pr.chosen == 0 ? sel.min_quality : std::min(pr.projected_min_quality, sel.min_quality);
+    pr.chosen += sel.chosen.size();
+    for (int c : sel.chosen) {
+      const int g = of_part[p][static_cast<std::size_t>(c)];
+      chosen.push_back(g);
+      is_chosen[static_cast<std::size_t>(g)] = 1;
+    }
   }
+  std::sort(chosen.begin(), chosen.end());
+  pr.seconds_selection += since(t);
   if (chosen.empty()) return;
 
-  // Pulls: chosen candidates that touch are pulled together, as one stitch.
-  auto t = Clock::now();
-  std::vector<Node> stitched;
-  std::vector<int> parent(cands.size());
-  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
-  auto root = [&](int x) {
-    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)];
-    return x;
-  };
-  {
-    std::unordered_map<std::uint32_t, int> owner;
-    for (int idx : chosen)
-      for (std::uint32_t v : cands[static_cast<std::size_t>(idx)].nodes) {
-        auto [it, fresh] = owner.emplace(v, idx);
-        if (!fresh) {
-          const int a = root(idx), b = root(it->second);
-          if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-        }
-      }
-  }
-  std::map<int, std::vector<const LassoPlan*>> clusters;
-  for (int idx : chosen)
-    for (const LassoPlan* p : cands[static_cast<std::size_t>(idx)].plans) clusters[root(idx)].push_back(p);
-  auto account = [&](const PullOutcome& out, std::size_t n_lassos) {
-    pr.pulled += n_lassos;
-    pr.removed += out.removed;
-    for (const CornerOp& op : out.ops) {
-      if (op.kind == CornerOp::Kind::edge_swap) ++pr.edge_swaps;
-      if (op.kind == CornerOp::Kind::face_open) ++pr.face_opens;
-      if (op.kind == CornerOp::Kind::template_insertion) ++pr.templates;
-    }
-    stitched.insert(stitched.end(), out.stitched.begin(), out.stitched.end());
-  };
-  for (auto& [r, group] : clusters) {
-    bool alive = true;
-    for (const LassoPlan* p : group) alive = alive && lasso_alive(m, p->lasso);
-    // Each lasso was tried alone; pulled together (and after other clusters of this pass) they
-    // may leave worse quads than any trial did: a pull whose result falls below min_quality is
-    // undone like a refused one.
-    if (alive && group.size() > 1) {
-      const std::size_t mark = j.mark();
-      const PullOutcome out = pull_lassos(j, group, geometry, pull_opt);
-      if (out.ok && out.min_quality >= opt.min_quality) {
-        pr.group_marks.push_back(mark);
-        account(out, group.size());
-        continue;
-      }
-      if (out.ok) j.undo_to(mark);
-    }
-    // One by one: a single lasso, or a cluster whose joint pull was refused.
-    for (const LassoPlan* p : group) {
-      if (!lasso_alive(m, p->lasso)) {
-        ++pr.refused;
-        continue;
-      }
-      const std::size_t mark = j.mark();
-      const PullOutcome out = pull_lasso(j, *p, geometry, pull_opt);
-      if (!out.ok || out.min_quality < opt.min_quality) {
-        if (out.ok) j.undo_to(mark);
-        ++pr.refused;
-        continue;
-      }
-      pr.group_marks.push_back(mark);
-      account(out, 1);
-    }
-  }
-  pr.seconds_pull += since(t);
-
-  // Smoothing around everything stitched this pass: two rings of movable nodes.
+  // Clusters: chosen candidates that share a node are pulled together, as one stitch.
   t = Clock::now();
-  {
-    std::set<Node> ring;
-    std::vector<Node> frontier;
-    for (Node v : stitched)
-      if (!m.is_deleted(v) && ring.insert(v).second) frontier.push_back(v);
-    std::vector<Node> nb;
-    for (int depth = 0; depth < 2; ++depth) {
-      std::vector<Node> next_frontier;
-      for (Node v : frontier) {
-        m.neighbours(v, nb);
-        for (Node w : nb)
-          if (ring.insert(w).second) next_frontier.push_back(w);
+  auto make_clusters = [&](const std::vector<int>& picked) {
+    std::vector<std::pair<std::uint32_t, int>> at;  // (node, index in picked)
+    for (std::size_t k = 0; k < picked.size(); ++k)
+      for (std::uint32_t v : cands[static_cast<std::size_t>(picked[k])].nodes) at.emplace_back(v, static_cast<int>(k));
+    std::sort(at.begin(), at.end());
+    std::vector<int> parent(picked.size());
+    for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = static_cast<int>(k);
+    auto root = [&](int x) {
+      while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)];
+      return x;
+    };
+    for (std::size_t a = 1; a < at.size(); ++a)
+      if (at[a].first == at[a - 1].first) {
+        const int r1 = root(at[a].second), r2 = root(at[a - 1].second);
+        if (r1 != r2) parent[static_cast<std::size_t>(std::max(r1, r2))] = std::min(r1, r2);
       }
-      frontier.swap(next_frontier);
+    std::map<int, std::size_t> index_of;
+    std::vector<Cluster> out;
+    for (std::size_t k = 0; k < picked.size(); ++k) {
+      const int r = root(static_cast<int>(k));
+      auto [it, fresh] = index_of.emplace(r, out.size());
+      if (fresh) out.emplace_back();
+      Cluster& c = out[it->second];
+      const Candidate& cd = cands[static_cast<std::size_t>(picked[k])];
+      c.candidates.push_back(picked[k]);
+      c.projected_removed += cd.removed;
+      c.projected_quality = c.candidates.size() == 1 ? cd.min_quality : std::min(c.projected_quality, cd.min_quality);
+      for (std::size_t i = 0; i < cd.lassos.size(); ++i) {
+        const Lasso& l = lassos[static_cast<std::size_t>(cd.lassos[i])].lasso;
+        c.pull.lassos.push_back(&l);
+        c.pull.plan_ops.push_back(cd.ops[i]);
+        c.seeds.insert(c.seeds.end(), l.quads.begin(), l.quads.end());
+      }
+      c.pull.floor = floor;
     }
-    std::vector<Node> free;
-    for (Node v : ring)
-      if (!m.is_deleted(v) && (v.idx() >= movable.size() || movable[v.idx()])) free.push_back(v);
-    SmoothOptions so;
-    so.iterations = opt.smooth_iterations;
-    const std::size_t mark = j.mark();
-    if (!free.empty()) smooth_nodes(j, free, geometry, so);
-    if (j.mark() > mark) pr.group_marks.push_back(mark);
+    return out;
+  };
+  std::vector<Cluster> clusters = make_clusters(chosen);
+  PullTally tally;
+  pull_clusters(ctx, clusters, movable, pr, tally);
+
+  // Repair: where a chosen pull was refused, the candidates it kept out (its neighbours in the
+  // conflict graph) get their chance, if nothing pulled conflicts with them and the pass has not
+  // changed their quads.
+  std::vector<std::uint8_t> refused(cands.size(), 0), accepted(cands.size(), 0);
+  bool any_refused = false;
+  for (const Cluster& c : clusters)
+    for (int i : c.candidates) {
+      (c.accepted ? accepted : refused)[static_cast<std::size_t>(i)] = 1;
+      any_refused |= !c.accepted;
+    }
+  if (any_refused) {
+    Touched touched;
+    touched_since(j, pass_mark, touched);
+    std::vector<int> picked;
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+      if (of_part[p].empty()) continue;
+      const std::vector<int>& ids = of_part[p];
+      std::vector<std::vector<int>> adj(ids.size());
+      for (auto [a, b] : part_conflicts[p]) {
+        if (a == b) continue;
+        adj[static_cast<std::size_t>(a)].push_back(b);
+        adj[static_cast<std::size_t>(b)].push_back(a);
+      }
+      std::size_t removed = 0;
+      for (int k : sels[p].chosen)
+        if (accepted[static_cast<std::size_t>(ids[static_cast<std::size_t>(k)])]) removed += cands[static_cast<std::size_t>(ids[static_cast<std::size_t>(k)])].removed;
+      std::vector<std::uint8_t> blocked(ids.size(), 0);
+      for (std::size_t k = 0; k < ids.size(); ++k)
+        if (accepted[static_cast<std::size_t>(ids[k])])
+          for (int b : adj[k]) blocked[static_cast<std::size_t>(b)] = 1;
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        const int g = ids[k];
+        const Candidate& c = cands[static_cast<std::size_t>(g)];
+        if (is_chosen[static_cast<std::size_t>(g)] || blocked[k]) continue;
+        if (removed + c.removed > parts[p].goal + parts[p].tolerance) continue;
+        bool next_to_refused = false;
+        for (int b : adj[k]) next_to_refused |= refused[static_cast<std::size_t>(ids[static_cast<std::size_t>(b)])] != 0;
+        if (!next_to_refused) continue;
+        bool fresh = true;
+        for (std::uint32_t q : c.quads) fresh = fresh && !touched.quads.contains(q);
+        for (std::uint32_t v : c.nodes) fresh = fresh && !touched.nodes.contains(v) && !m.is_deleted(Node(v));
+        if (!fresh) continue;
+        picked.push_back(g);
+        removed += c.removed;
+        for (int b : adj[k]) blocked[static_cast<std::size_t>(b)] = 1;
+      }
+    }
+    std::sort(picked.begin(), picked.end());
+    if (!picked.empty()) {
+      std::vector<Cluster> again = make_clusters(picked);
+      PullTally second;
+      pull_clusters(ctx, again, movable, pr, second);
+      pr.repaired += second.pulled;
+      tally.pulled += second.pulled;
+      tally.removed += second.removed;
+      tally.projected += second.projected;
+      tally.overestimated += second.overestimated;
+      tally.edge_swaps += second.edge_swaps;
+      tally.face_opens += second.face_opens;
+      tally.templates += second.templates;
+      pr.chosen += picked.size();
+    }
   }
-  pr.seconds_smooth += since(t);
+  pr.pulled += tally.pulled;
+  pr.refused += tally.refused;
+  pr.removed += tally.removed;
+  pr.projected_removed += tally.projected;
+  pr.quality_overestimated += tally.overestimated;
+  pr.edge_swaps += tally.edge_swaps;
+  pr.face_opens += tally.face_opens;
+  pr.templates += tally.templates;
+  pr.seconds_pull += since(t);
 }
+
+}  // namespace
+
+namespace {
 
 struct Setup {
   std::unique_ptr<PolylineGeometry> polyline;
@@ -481,9 +806,10 @@ CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& opt) {
     pr.journal_mark = j.mark();
     region.in.resize(m.quad_capacity(), 1);  // quads made by operations belong to the region
     region_quality(m, region, pr.min_quality_before, pr.mean_quality_before);
-    PassContext ctx{j, opt, su.geometry, su.po, region.in};
+    PassContext ctx{j, opt, su.geometry, su.po};
     std::vector<Part> parts(1);
-    parts[0].in = region.in;
+    for (std::size_t i = 0; i < m.quad_capacity(); ++i)
+      if (region.in[i] && !m.is_deleted(Quad(static_cast<std::uint32_t>(i)))) parts[0].quads.push_back(Quad(static_cast<std::uint32_t>(i)));
     parts[0].goal = rep.goal - rep.removed;
     parts[0].tolerance = rep.tolerance;
     run_pass(ctx, parts, pr);
@@ -660,14 +986,13 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
     }
     bool any = false;
     for (std::size_t p = 0; p < parts.size(); ++p) {
-      parts[p].in.assign(m.quad_capacity(), 0);
       parts[p].goal = static_cast<std::size_t>(std::llround(goal[p]));
       parts[p].tolerance = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(opt.tolerance_ratio * goal[p])));
       any |= parts[p].goal > parts[p].tolerance;
     }
     for (std::size_t i = 0; i < comp.size(); ++i)
       if (comp[i] >= 0) {
-        parts[static_cast<std::size_t>(comp[i])].in[i] = 1;
+        parts[static_cast<std::size_t>(comp[i])].quads.push_back(Quad(static_cast<std::uint32_t>(i)));
         ever[i] = 1;
       }
     if (!any) {
@@ -680,7 +1005,7 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
     Region region;
     region.in = fine;
     region_quality(m, region, pr.min_quality_before, pr.mean_quality_before);
-    PassContext ctx{j, opt, su.geometry, su.po, fine};
+    PassContext ctx{j, opt, su.geometry, su.po};
     run_pass(ctx, parts, pr);
     region.in.resize(m.quad_capacity(), 1);
     region_quality(m, region, pr.min_quality_after, pr.mean_quality_after);

@@ -61,6 +61,12 @@ struct CoarsenOptions {
   CandidateOptions candidates;
   SelectionOptions selection = small_selection_budget();
   int smooth_iterations = 6;
+  //! Threads for projection, selection and the pulls (in patches); 0: every core. The result
+  //! does not depend on it, bit for bit.
+  int threads = 0;
+  //! Lasso quads a pass may spend planning corner operations for candidates whose plain stitch
+  //! projects short of min_quality (each planned for real, through the journal, and undone).
+  std::size_t plan_budget = 200'000;
   //! Curve geometry for sliding boundary nodes; null: the input mesh's polylines are used.
   const Geometry* geometry = nullptr;
   //! Called after each pass (pass number, quads removed so far, quads left in the region).
@@ -70,6 +76,11 @@ struct CoarsenOptions {
 struct PassReport {
   int pass = 0;
   std::size_t candidates = 0, feasible = 0, chosen = 0, pulled = 0, refused = 0;
+  std::size_t repaired = 0;  //!< lassos pulled in the repair round (kept out by a chosen one that was refused)
+  //! How the projection compared with the real pulls: quads the pulled lassos were projected to
+  //! remove (to compare with `removed`), and pulls that left a quality more than 0.05 below their
+  //! projected one (`refused` counts those that fell below the floor).
+  std::size_t projected_removed = 0, quality_overestimated = 0;
   std::size_t removed = 0;
   std::size_t edge_swaps = 0, face_opens = 0, templates = 0;
   std::size_t bb_nodes = 0;

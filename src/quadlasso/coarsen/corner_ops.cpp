@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "quadlasso/core/errors.h"
+#include "quadlasso/core/scratch.h"
 #include "quadlasso/ops/corner_template.h"
 #include "quadlasso/ops/edge_swap.h"
 #include "quadlasso/ops/face_open.h"
@@ -135,6 +136,46 @@ Lasso to_half_edges(const QuadMesh& m, const RungLasso& r, bool& ok) {
   return l;
 }
 
+// Whether the lasso, sound before an edit changed positions lo+1..hi-1 (and valid around them),
+// is still sound there: no quad of the stretch met twice in the loop or running alongside a
+// lasso quad that is not its neighbour in the loop, each entered and left through different
+// edges, consecutive quads sharing their rung. The rest of the loop is as it was.
+bool stretch_is_sound(const QuadMesh& m, const RungLasso& l, std::size_t lo, std::size_t hi) {
+  const std::size_t n = l.quads.size();
+  if (n < (l.closed ? 3u : 1u)) return false;
+  thread_local StampMap<std::uint32_t> at;
+  at.clear();
+  for (std::size_t k = 0; k < n; ++k) {
+    bool fresh = false;
+    at.get(l.quads[k].idx(), static_cast<std::uint32_t>(k), &fresh);
+    if (!fresh) return false;  // a quad met twice
+  }
+  hi = std::min(hi, n - 1);
+  for (std::size_t k = lo; k <= hi; ++k) {
+    const Quad q = l.quads[k];
+    if (m.is_deleted(q)) return false;
+    if (k < l.rungs.size()) {
+      const HalfEdge h = edge_of(m, q, l.rungs[k].first, l.rungs[k].second);
+      const std::size_t next_k = (k + 1) % n;
+      if (!h.is_valid()) return false;
+      const HalfEdge t = m.twin(h);
+      if (!t.is_valid() || quad_of(t) != l.quads[next_k]) return false;
+      const auto in = entry_of(l, k);
+      if (same_edge(in, m.from(h), m.to(h))) return false;  // turns back
+    }
+    for (int e = 0; e < 4; ++e) {
+      const HalfEdge t = m.twin(half_edge(q, e));
+      if (!t.is_valid()) continue;
+      const std::uint32_t* jp = at.find(quad_of(t).idx());
+      if (jp == nullptr) continue;
+      const std::size_t j = *jp;
+      const bool neighbours = (j + 1) % n == k || (k + 1) % n == j;
+      if (!neighbours || (!l.closed && ((j == 0 && k == n - 1) || (k == 0 && j == n - 1)) && n > 2)) return false;
+    }
+  }
+  return true;
+}
+
 // Re-routes the lasso after an edit changed its quads at positions s..e: from the rung before s,
 // walk straight (through opposite edges) until the rung after e.
 bool reroute(const QuadMesh& m, const RungLasso& l, std::size_t s, std::size_t e, RungLasso& out) {
@@ -171,9 +212,7 @@ bool reroute(const QuadMesh& m, const RungLasso& l, std::size_t s, std::size_t e
         out.quads.push_back(l.quads[i]);
         if (i < l.rungs.size()) out.rungs.push_back(l.rungs[i]);
       }
-      bool ok = false;
-      const Lasso check = to_half_edges(m, out, ok);
-      return ok && lasso_defect(m, check).empty();
+      return stretch_is_sound(m, out, s - 1, s + walked.size());
     }
     inner.emplace_back(m.from(exit), m.to(exit));
     entry = m.twin(exit);
@@ -221,18 +260,21 @@ bool apply_op(Journal& j, const CornerOp& op) {
 
 // The lasso positions whose quads the journal records since `mark` changed or removed.
 bool changed_span(const Journal& j, std::size_t mark, const RungLasso& l, std::size_t& s, std::size_t& e) {
-  std::unordered_map<std::uint32_t, std::size_t> pos;
-  for (std::size_t k = 0; k < l.quads.size(); ++k) pos[l.quads[k].idx()] = k;
-  bool any = false;
+  // Few records, a long loop: the records' quads are looked up in it.
+  thread_local std::vector<std::uint32_t> changed;
+  changed.clear();
   const auto& recs = j.records();
   for (std::size_t r = mark; r < recs.size(); ++r) {
     const EditRecord& rec = recs[r];
-    if (rec.kind != EditRecord::Kind::set_corners && rec.kind != EditRecord::Kind::delete_quad) continue;
-    auto it = pos.find(rec.index);
-    if (it == pos.end()) continue;
-    if (!any) s = e = it->second;
-    s = std::min(s, it->second);
-    e = std::max(e, it->second);
+    if (rec.kind == EditRecord::Kind::set_corners || rec.kind == EditRecord::Kind::delete_quad) changed.push_back(rec.index);
+  }
+  if (changed.empty()) return false;
+  std::sort(changed.begin(), changed.end());
+  bool any = false;
+  for (std::size_t k = 0; k < l.quads.size(); ++k) {
+    if (!std::binary_search(changed.begin(), changed.end(), l.quads[k].idx())) continue;
+    if (!any) s = k;
+    e = k;
     any = true;
   }
   return any;

@@ -229,22 +229,32 @@ std::vector<Lasso> bounding_lassos(const QuadMesh& m, const std::vector<std::uin
 
 std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::uint8_t>& region,
                                     const CandidateOptions& opt) {
+  std::vector<Quad> members;
+  std::vector<std::int32_t> label(m.quad_capacity(), 0);
+  for (std::size_t qi = 0; qi < m.quad_capacity(); ++qi) {
+    const Quad q(static_cast<std::uint32_t>(qi));
+    if (m.is_deleted(q) || !in_flags(region, q)) continue;
+    members.push_back(q);
+    label[qi] = 1;
+  }
+  return candidate_lassos(m, QuadSet{&members, &label, 1}, opt);
+}
+
+std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, const CandidateOptions& opt) {
   std::vector<Lasso> out;
+  const std::vector<Quad>& region_quads = *region.members;
   if (opt.concentric) {
     // Peel layer by layer. Each layer's lasso hugs the previous one: after a layer's loop and the
     // quads left out of it leave the set, the next border is made of the quads that touched them.
-    std::vector<std::uint8_t> alive(m.quad_capacity(), 0);
+    thread_local StampSet alive;
+    alive.clear();
     std::vector<Quad> members;
     std::vector<Quad> fan;
-    for (std::size_t qi = 0; qi < m.quad_capacity(); ++qi) {
-      const Quad q(static_cast<std::uint32_t>(qi));
-      if (m.is_deleted(q) || !in_flags(region, q)) continue;
-      alive[qi] = 1;
-    }
-    auto base = [&](Quad q) { return q.idx() < alive.size() && alive[q.idx()] != 0; };
-    for (std::size_t qi = 0; qi < m.quad_capacity(); ++qi) {
-      if (!alive[qi]) continue;
-      const Quad q(static_cast<std::uint32_t>(qi));
+    for (Quad q : region_quads)
+      if (!m.is_deleted(q)) alive.insert(q.idx());
+    auto base = [&](Quad q) { return alive.contains(q.idx()); };
+    for (Quad q : region_quads) {
+      if (!alive.contains(q.idx())) continue;
       bool border = false;
       for (int k = 0; k < 4 && !border; ++k) {
         m.quads_around(m.corner(q, k), fan);
@@ -300,7 +310,7 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::ui
         l.origin = fmt::format("concentric {}", depth);
         out.push_back(std::move(l));
       }
-      for (Quad q : leaving) alive[q.idx()] = 0;
+      for (Quad q : leaving) alive.erase(q.idx());
       std::vector<Quad> next;
       for (Quad q : leaving)
         for (int k = 0; k < 4; ++k) {
@@ -320,7 +330,9 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::ui
     // such a lattice coarsens both ways at once, like pulling every other chord of a grid in both
     // directions (section 4.3). Irregular nodes end a lattice; the next one starts from the first
     // region quad no ring covers yet.
-    std::vector<std::uint8_t> covered(m.quad_capacity(), 0), seeded(m.quad_capacity(), 0);
+    thread_local StampSet covered, seeded;
+    covered.clear();
+    seeded.clear();
     std::size_t seeds = 0;
     std::vector<Quad> fan;
     auto ring_of = [&](Quad q, std::vector<Quad>& ring) {
@@ -331,7 +343,7 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::ui
       }
       std::sort(ring.begin(), ring.end());
       ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-      return std::all_of(ring.begin(), ring.end(), [&](Quad f) { return in_flags(region, f); });
+      return std::all_of(ring.begin(), ring.end(), [&](Quad f) { return region.contains(f); });
     };
     // The quad across node v from quad q, when v is interior with four quads.
     auto across = [&](Quad q, Node v) -> Quad {
@@ -350,21 +362,19 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::ui
     std::vector<Quad> ring;
     // A small region gets a ring around every quad that has one (every lattice offset, so the
     // selection can choose the best); a large one gets lattices started only where none is yet.
-    std::size_t region_size = 0;
-    for (std::size_t qi = 0; qi < m.quad_capacity(); ++qi) region_size += in_flags(region, Quad(static_cast<std::uint32_t>(qi)));
-    const bool all_rings = region_size <= opt.all_rings_up_to;
+    const bool all_rings = region_quads.size() <= opt.all_rings_up_to;
     int families = 0;
-    for (std::size_t qi = 0; qi < m.quad_capacity() && seeds < opt.max_small_rings; ++qi) {
-      const Quad start(static_cast<std::uint32_t>(qi));
-      if (m.is_deleted(start) || !in_flags(region, start) || seeded[qi]) continue;
-      if (covered[qi] && !all_rings) continue;
+    for (std::size_t k = 0; k < region_quads.size() && seeds < opt.max_small_rings; ++k) {
+      const Quad start = region_quads[k];
+      if (m.is_deleted(start) || seeded.contains(start.idx())) continue;
+      if (covered.contains(start.idx()) && !all_rings) continue;
       std::deque<Quad> todo{start};
       const int family = families++;
       while (!todo.empty() && seeds < opt.max_small_rings) {
         const Quad q = todo.front();
         todo.pop_front();
-        if (seeded[q.idx()] || !ring_of(q, ring)) continue;
-        seeded[q.idx()] = 1;
+        if (seeded.contains(q.idx()) || !ring_of(q, ring)) continue;
+        seeded.insert(q.idx());
         auto contains = [&](Quad f) { return std::binary_search(ring.begin(), ring.end(), f); };
         for (Lasso& l : border_lassos(m, contains, ring)) {
           l.origin = fmt::format("ring at quad {}", m.tag(q));
@@ -372,13 +382,13 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::ui
           out.push_back(std::move(l));
         }
         ++seeds;
-        for (Quad r : ring) covered[r.idx()] = 1;
+        for (Quad r : ring) covered.insert(r.idx());
         for (int k = 0; k < 4; ++k) {
           const Node i = m.corner(q, k);
           const Quad c = across(q, i);
           if (!c.is_valid()) continue;
           const Quad next = across(c, opposite_corner(c, i));
-          if (next.is_valid() && !seeded[next.idx()] && in_flags(region, next)) todo.push_back(next);
+          if (next.is_valid() && !seeded.contains(next.idx()) && region.contains(next)) todo.push_back(next);
         }
       }
     }
@@ -386,18 +396,16 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::ui
   if (opt.small_rings) {
     // Rings one layer around a node: the quads that share a node with the node's quads, less those.
     // Offered for small regions (around every interior node whose ring fits).
-    std::size_t region_size = 0;
-    for (std::size_t qi = 0; qi < m.quad_capacity(); ++qi) region_size += in_flags(region, Quad(static_cast<std::uint32_t>(qi)));
-    if (region_size <= opt.all_rings_up_to) {
-      std::vector<std::uint8_t> done(m.node_capacity(), 0);
+    if (region_quads.size() <= opt.all_rings_up_to) {
+      thread_local StampSet done;
+      done.clear();
       std::vector<Quad> fan, inner, set;
-      for (std::size_t qi = 0; qi < m.quad_capacity(); ++qi) {
-        const Quad q(static_cast<std::uint32_t>(qi));
-        if (m.is_deleted(q) || !in_flags(region, q)) continue;
+      for (Quad q : region_quads) {
+        if (m.is_deleted(q)) continue;
         for (int k = 0; k < 4; ++k) {
           const Node v = m.corner(q, k);
-          if (done[v.idx()] || m.is_boundary(v)) continue;
-          done[v.idx()] = 1;
+          if (done.contains(v.idx()) || m.is_boundary(v)) continue;
+          done.insert(v.idx());
           m.quads_around(v, inner);
           set.clear();
           for (Quad f : inner)
@@ -407,7 +415,7 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::ui
             }
           std::sort(set.begin(), set.end());
           set.erase(std::unique(set.begin(), set.end()), set.end());
-          if (!std::all_of(set.begin(), set.end(), [&](Quad f) { return in_flags(region, f); })) continue;
+          if (!std::all_of(set.begin(), set.end(), [&](Quad f) { return region.contains(f); })) continue;
           auto contains = [&](Quad f) { return std::binary_search(set.begin(), set.end(), f); };
           for (Lasso& l : border_lassos(m, contains, set)) {
             l.origin = fmt::format("ring at node {}", m.tag(v));

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "quadlasso/core/quad_mesh.h"
+#include "quadlasso/core/scratch.h"
 
 namespace quadlasso {
 
@@ -53,12 +54,24 @@ std::vector<Lasso> bounding_lassos(const QuadMesh& m, const std::vector<std::uin
 //! Section 4.3, "forming a set of available lassos": the concentric lassos (the region's border
 //! quads, peeled layer by layer) and the small lassos (the ring of quads one layer around a quad),
 //! seeded on a lattice so that neighbouring rings share one corner quad; all inside the region.
+//! A set of quads to look for lassos in: its members (live quads, increasing) and a label per quad
+//! index telling membership (`label[q] == id`), so that the parts of a region can share one
+//! labelling and the work stays proportional to the part, not to the mesh.
+struct QuadSet {
+  const std::vector<Quad>* members = nullptr;
+  const std::vector<std::int32_t>* label = nullptr;
+  std::int32_t id = 1;
+  bool contains(Quad q) const { return q.idx() < label->size() && (*label)[q.idx()] == id; }
+};
+
 struct CandidateOptions {
   bool concentric = true;
   bool small_rings = true;
   std::size_t max_small_rings = 100000;  //!< at most this many small rings
   std::size_t all_rings_up_to = 400;     //!< regions up to this size get a ring around every quad and node
 };
+std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, const CandidateOptions& options = {});
+//! The same for a region given as flags per quad index (1 = in the region).
 std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::uint8_t>& region,
                                     const CandidateOptions& options = {});
 

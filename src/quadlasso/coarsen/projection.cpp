@@ -31,12 +31,13 @@ struct ProjectionScratch {
   StampSet removed, seen;  // quads
   std::vector<LocalNode> nodes;
   std::vector<Affected> affected;
-  std::vector<std::pair<int, int>> links;  // (node, neighbour), local numbers
-  std::vector<int> link_start, link_to;    // compressed rows of `links`
+  std::vector<int> free_slot;              // local number -> index in free_nodes, or -1
+  std::vector<int> link_start, link_end, link_fill, link_to;  // neighbours of free nodes, compressed
   std::vector<int> valence, ring, free_nodes;
   std::vector<std::uint8_t> measured;
   std::vector<double> group_q;
   std::vector<Quad> fan;
+  CollapsePlan plan;
 };
 
 }  // namespace
@@ -45,7 +46,8 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
                         const Geometry* geometry, const ProjectionOptions& options, const std::vector<Node>& focus) {
   thread_local ProjectionScratch sc;
   Projection p;
-  const CollapsePlan plan = plan_collapse(m, remove, joins, geometry);
+  CollapsePlan& plan = sc.plan;
+  plan_collapse(m, remove, joins, geometry, plan);
   p.removed = plan.remove.size();
   if (!plan.ok()) {
     p.refusal = plan.refusal;
@@ -119,14 +121,6 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
   // Relax the merged interior nodes and their interior neighbours towards the mean of their
   // neighbours after the stitch: a stand-in for the smoothing that follows every pull. The quads
   // around the neighbours are measured too, since they move.
-  sc.links.clear();
-  auto add_quad_links = [&](const std::array<int, 4>& c) {
-    for (std::size_t k = 0; k < 4; ++k) {
-      sc.links.emplace_back(c[k], c[(k + 1) % 4]);
-      sc.links.emplace_back(c[k], c[(k + 3) % 4]);
-    }
-  };
-  for (const Affected& a : sc.affected) add_quad_links(a.c);
   sc.ring.clear();
   sc.free_nodes.clear();
   for (const Affected& a : sc.affected)
@@ -134,40 +128,56 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
       if (!is_kept(n)) sc.ring.push_back(n);
       else if (interior_surface(n)) sc.free_nodes.push_back(n);
     }
-  // Ring nodes in increasing mesh order, as a sorted set of node indices gives them.
+  // Ring nodes in increasing mesh order.
   auto by_node = [&](int a, int b) { return sc.nodes[static_cast<std::size_t>(a)].node < sc.nodes[static_cast<std::size_t>(b)].node; };
   std::sort(sc.ring.begin(), sc.ring.end(), by_node);
   sc.ring.erase(std::unique(sc.ring.begin(), sc.ring.end()), sc.ring.end());
   for (int n : sc.ring) {
     if (!interior_surface(n)) continue;
     m.quads_around(Node(sc.nodes[static_cast<std::size_t>(n)].node), sc.fan);
-    for (Quad q : sc.fan) {
-      if (sc.removed.contains(q.idx()) || !sc.seen.insert(q.idx())) continue;
-      add_affected(q);
-      add_quad_links(sc.affected.back().c);
-    }
+    for (Quad q : sc.fan)
+      if (!sc.removed.contains(q.idx()) && sc.seen.insert(q.idx())) add_affected(q);
     sc.free_nodes.push_back(n);
   }
-  // Neighbour lists, compressed, each in increasing mesh order and without repeats (the order in
-  // which the relaxation sums them).
-  std::sort(sc.links.begin(), sc.links.end(), [&](const auto& x, const auto& y) {
-    return x.first != y.first ? x.first < y.first : sc.nodes[static_cast<std::size_t>(x.second)].node < sc.nodes[static_cast<std::size_t>(y.second)].node;
-  });
-  sc.links.erase(std::unique(sc.links.begin(), sc.links.end()), sc.links.end());
-  sc.link_start.assign(sc.nodes.size() + 1, 0);
-  for (const auto& [a, b] : sc.links) ++sc.link_start[static_cast<std::size_t>(a) + 1];
-  for (std::size_t i = 0; i < sc.nodes.size(); ++i) sc.link_start[i + 1] += sc.link_start[i];
-  sc.link_to.resize(sc.links.size());
-  for (std::size_t i = 0; i < sc.links.size(); ++i) sc.link_to[i] = sc.links[i].second;
   std::sort(sc.free_nodes.begin(), sc.free_nodes.end(), by_node);
   sc.free_nodes.erase(std::unique(sc.free_nodes.begin(), sc.free_nodes.end()), sc.free_nodes.end());
+  // The neighbours of each free node after the stitch (its edge neighbours in the quads around
+  // it), each once, in compressed rows. A free node has all its quads among the affected ones.
+  sc.free_slot.assign(sc.nodes.size(), -1);
+  for (std::size_t i = 0; i < sc.free_nodes.size(); ++i) sc.free_slot[static_cast<std::size_t>(sc.free_nodes[i])] = static_cast<int>(i);
+  sc.link_start.assign(sc.free_nodes.size() + 1, 0);
+  for (const Affected& a : sc.affected)
+    for (std::size_t k = 0; k < 4; ++k)
+      if (const int f = sc.free_slot[static_cast<std::size_t>(a.c[k])]; f >= 0) sc.link_start[static_cast<std::size_t>(f) + 1] += 2;
+  for (std::size_t i = 0; i < sc.free_nodes.size(); ++i) sc.link_start[i + 1] += sc.link_start[i];
+  sc.link_to.resize(static_cast<std::size_t>(sc.link_start.back()));
+  sc.link_fill.assign(sc.link_start.begin(), sc.link_start.end() - 1);
+  for (const Affected& a : sc.affected)
+    for (std::size_t k = 0; k < 4; ++k)
+      if (const int f = sc.free_slot[static_cast<std::size_t>(a.c[k])]; f >= 0) {
+        int& at = sc.link_fill[static_cast<std::size_t>(f)];
+        sc.link_to[static_cast<std::size_t>(at++)] = a.c[(k + 1) % 4];
+        sc.link_to[static_cast<std::size_t>(at++)] = a.c[(k + 3) % 4];
+      }
+  sc.link_end.assign(sc.free_nodes.size(), 0);
+  for (std::size_t i = 0; i < sc.free_nodes.size(); ++i) {
+    // Few entries: an insertion sort, then drop repeats.
+    const int s = sc.link_start[i], e = sc.link_start[i + 1];
+    for (int x = s + 1; x < e; ++x)
+      for (int y = x; y > s && sc.link_to[static_cast<std::size_t>(y - 1)] > sc.link_to[static_cast<std::size_t>(y)]; --y)
+        std::swap(sc.link_to[static_cast<std::size_t>(y - 1)], sc.link_to[static_cast<std::size_t>(y)]);
+    int w = s;
+    for (int x = s; x < e; ++x)
+      if (x == s || sc.link_to[static_cast<std::size_t>(x)] != sc.link_to[static_cast<std::size_t>(w - 1)]) sc.link_to[static_cast<std::size_t>(w++)] = sc.link_to[static_cast<std::size_t>(x)];
+    sc.link_end[i] = w;
+  }
   for (int it = 0; it < options.relax_iterations; ++it)
-    for (int n : sc.free_nodes) {
-      const int s = sc.link_start[static_cast<std::size_t>(n)], e = sc.link_start[static_cast<std::size_t>(n) + 1];
+    for (std::size_t i = 0; i < sc.free_nodes.size(); ++i) {
+      const int s = sc.link_start[i], e = sc.link_end[i];
       if (s == e) continue;
       Vec3 c = Vec3::Zero();
       for (int k = s; k < e; ++k) c += position(sc.link_to[static_cast<std::size_t>(k)]);
-      LocalNode& ln = sc.nodes[static_cast<std::size_t>(n)];
+      LocalNode& ln = sc.nodes[static_cast<std::size_t>(sc.free_nodes[i])];
       ln.pos = c / static_cast<double>(e - s);
       ln.placed = true;
     }

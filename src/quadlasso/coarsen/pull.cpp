@@ -1,7 +1,7 @@
 #include "quadlasso/coarsen/pull.h"
 
 #include <algorithm>
-#include <set>
+#include <iterator>
 
 #include "quadlasso/core/quality.h"
 #include "quadlasso/ops/collapse.h"
@@ -17,27 +17,29 @@ namespace {
 // corner of.
 double worst_since(const Journal& j, std::size_t mark) {
   const QuadMesh& m = j.mesh();
-  std::set<Quad> quads;
-  std::vector<Quad> fan;
+  thread_local std::vector<Quad> quads, fan;
+  quads.clear();
   const auto& recs = j.records();
   for (std::size_t r = mark; r < recs.size(); ++r) {
     const EditRecord& rec = recs[r];
     switch (rec.kind) {
       case EditRecord::Kind::add_quad:
       case EditRecord::Kind::set_corners:
-        if (rec.index < m.quad_capacity()) quads.insert(Quad(rec.index));
+        if (rec.index < m.quad_capacity()) quads.push_back(Quad(rec.index));
         break;
       case EditRecord::Kind::move_node:
       case EditRecord::Kind::add_node:
         if (rec.index < m.node_capacity() && !m.is_deleted(Node(rec.index))) {
           m.quads_around(Node(rec.index), fan);
-          quads.insert(fan.begin(), fan.end());
+          quads.insert(quads.end(), fan.begin(), fan.end());
         }
         break;
       default:
         break;
     }
   }
+  std::sort(quads.begin(), quads.end());
+  quads.erase(std::unique(quads.begin(), quads.end()), quads.end());
   double w = 2.0;
   for (Quad q : quads)
     if (!m.is_deleted(q)) w = std::min(w, scaled_jacobian(m, q));
@@ -127,12 +129,13 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   topo.require_positive = false;
   // Nodes of the lasso that no rung joins keep their place but lose quads; one that had three
   // quads around it, two of them pulled, is left with two: a doublet, removed right after.
-  std::set<Node> grouped;
-  for (const MergeGroup& g : cp.groups) grouped.insert(g.nodes.begin(), g.nodes.end());
+  std::vector<Node> grouped;
+  for (const MergeGroup& g : cp.groups) grouped.insert(grouped.end(), g.nodes.begin(), g.nodes.end());
+  std::sort(grouped.begin(), grouped.end());
   std::vector<Node> loose;
   for (Quad q : quads)
     for (int k = 0; k < 4; ++k)
-      if (!grouped.count(m.corner(q, k))) loose.push_back(m.corner(q, k));
+      if (!std::binary_search(grouped.begin(), grouped.end(), m.corner(q, k))) loose.push_back(m.corner(q, k));
   {
     CommitCheck allow = topo;
     allow.allow_doublets = true;
@@ -146,16 +149,32 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   auto movable = [&](Node v) {
     return !opt.movable || v.idx() >= opt.movable->size() || (*opt.movable)[v.idx()] != 0;
   };
-  std::set<Node> free;
-  std::vector<Node> nb;
+  // The stitched nodes and `smooth_rings` rings of nodes around them, in increasing order.
+  std::vector<Node> reach, frontier, next_frontier, nb;
   for (const MergeGroup& g : cp.groups) {
     out.stitched.push_back(g.keep);
-    if (movable(g.keep)) free.insert(g.keep);
-    m.neighbours(g.keep, nb);
-    for (Node v : nb)
-      if (movable(v)) free.insert(v);
+    if (!m.is_deleted(g.keep)) frontier.push_back(g.keep);
   }
-  const std::vector<Node> free_list(free.begin(), free.end());
+  std::sort(frontier.begin(), frontier.end());
+  frontier.erase(std::unique(frontier.begin(), frontier.end()), frontier.end());
+  reach = frontier;
+  for (int ring = 0; ring < opt.smooth_rings; ++ring) {
+    next_frontier.clear();
+    for (Node v : frontier) {
+      m.neighbours(v, nb);
+      next_frontier.insert(next_frontier.end(), nb.begin(), nb.end());
+    }
+    std::sort(next_frontier.begin(), next_frontier.end());
+    next_frontier.erase(std::unique(next_frontier.begin(), next_frontier.end()), next_frontier.end());
+    frontier.clear();
+    std::set_difference(next_frontier.begin(), next_frontier.end(), reach.begin(), reach.end(), std::back_inserter(frontier));
+    const std::size_t mid = reach.size();
+    reach.insert(reach.end(), frontier.begin(), frontier.end());
+    std::inplace_merge(reach.begin(), reach.begin() + static_cast<std::ptrdiff_t>(mid), reach.end());
+  }
+  std::vector<Node> free_list;
+  for (Node v : reach)
+    if (movable(v)) free_list.push_back(v);
   SmoothOptions so;
   so.iterations = opt.smooth_iterations;
   smooth_nodes(j, free_list, geometry, so);
@@ -163,14 +182,18 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   // nodes, and nodes that corner operations gave an edge more). Where a face open cannot split it
   // (a node on a curve, or one that may not move), the pull is refused.
   // A face open gives its two edge ends a quad more, so the scan starts again after each split.
+  std::vector<Node> touched;
+  std::size_t scanned = mark;  // records before this one have been looked at
+  for (const MergeGroup& g : cp.groups) touched.push_back(g.keep);
   for (int round = 0;; ++round) {
-    std::set<Node> touched;
-    for (const MergeGroup& g : cp.groups) touched.insert(g.keep);
+    // The nodes of every quad the pull changed or made (a split adds records: scanned once each).
     const auto& recs = j.records();
-    for (std::size_t r = mark; r < recs.size(); ++r)
-      if ((recs[r].kind == EditRecord::Kind::set_corners || recs[r].kind == EditRecord::Kind::add_quad) &&
-          recs[r].index < m.quad_capacity() && !m.is_deleted(Quad(recs[r].index)))
-        for (int k = 0; k < 4; ++k) touched.insert(m.corner(Quad(recs[r].index), k));
+    for (; scanned < recs.size(); ++scanned)
+      if ((recs[scanned].kind == EditRecord::Kind::set_corners || recs[scanned].kind == EditRecord::Kind::add_quad) &&
+          recs[scanned].index < m.quad_capacity() && !m.is_deleted(Quad(recs[scanned].index)))
+        for (int k = 0; k < 4; ++k) touched.push_back(m.corner(Quad(recs[scanned].index), k));
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
     Node high;
     for (Node v : touched)
       if (!m.is_deleted(v) && !m.is_boundary(v) && m.valence(v) > opt.max_valence) {

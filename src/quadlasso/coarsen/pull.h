@@ -23,6 +23,9 @@ struct PullOptions {
   int max_valence = 5;  //!< stitched interior nodes with more quads are split
   //! Nodes that may move (per node index; nodes beyond the vector's end may move). Empty: all.
   const std::vector<std::uint8_t>* movable = nullptr;
+  //! Rings of nodes around the stitched nodes that are smoothed after the stitch (1: the stitched
+  //! nodes and their neighbours).
+  int smooth_rings = 1;
 };
 
 struct PullOutcome {

@@ -624,6 +624,89 @@ bool QuadMesh::relink(const std::vector<Quad>& quads, const std::vector<Node>& e
   return ok;
 }
 
+void QuadMesh::extract(const std::vector<Quad>& quads, const std::vector<Line>& lines, SubMesh& out) const {
+  thread_local StampMap<std::uint32_t> local_node;
+  thread_local StampMap<std::uint32_t> local_quad;
+  local_node.clear();
+  local_quad.clear();
+  out.node.clear();
+  out.quad = quads;
+  out.line.clear();
+  for (std::uint32_t i = 0; i < quads.size(); ++i) {
+    local_quad.set(quads[i].idx(), i);
+    for (int k = 0; k < 4; ++k) out.node.push_back(corner(quads[i], k));
+  }
+  std::sort(out.node.begin(), out.node.end());
+  out.node.erase(std::unique(out.node.begin(), out.node.end()), out.node.end());
+  QuadMesh& c = out.mesh;
+  c = QuadMesh();
+  c.pos_.reserve(out.node.size());
+  for (std::uint32_t i = 0; i < out.node.size(); ++i) {
+    const Node v = out.node[i];
+    local_node.set(v.idx(), i);
+    c.pos_.push_back(pos_[v.idx()]);
+    c.node_tag_.push_back(node_tag_[v.idx()]);
+    c.node_class_.push_back(node_class_[v.idx()]);
+  }
+  c.node_he_.assign(out.node.size(), HalfEdge());
+  c.node_deleted_.assign(out.node.size(), 0);
+  c.corner_.resize(quads.size() * 4);
+  c.twin_.resize(quads.size() * 4);
+  for (std::uint32_t i = 0; i < quads.size(); ++i) {
+    const Quad q = quads[i];
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      c.corner_[i * 4 + k] = Node(*local_node.find(corner_[q.idx() * 4 + k].idx()));
+      const HalfEdge t = twin_[q.idx() * 4 + k];
+      const std::uint32_t* tq = t.is_valid() ? local_quad.find(quad_of(t).idx()) : nullptr;
+      c.twin_[i * 4 + k] = tq != nullptr ? HalfEdge(*tq * 4 + static_cast<std::uint32_t>(corner_of(t))) : HalfEdge();
+    }
+    c.quad_tag_.push_back(quad_tag_[q.idx()]);
+    c.quad_surface_.push_back(quad_surface_[q.idx()]);
+  }
+  c.quad_deleted_.assign(quads.size(), 0);
+  for (Line l : lines) {
+    const auto [a, b] = line_nodes_[l.idx()];
+    const std::uint32_t* la = local_node.find(a.idx());
+    const std::uint32_t* lb = local_node.find(b.idx());
+    if (la == nullptr || lb == nullptr) continue;
+    out.line.push_back(l);
+    c.line_nodes_.push_back({Node(*la), Node(*lb)});
+    c.line_tag_.push_back(line_tag_[l.idx()]);
+    c.line_curve_.push_back(line_curve_[l.idx()]);
+  }
+  c.line_deleted_.assign(out.line.size(), 0);
+  c.surfaces_ = surfaces_;
+  c.curve_points_ = curve_points_;
+  c.model_points_ = model_points_;
+  c.n_live_nodes_ = out.node.size();
+  c.n_live_quads_ = quads.size();
+  c.n_live_lines_ = out.line.size();
+  c.max_node_tag_ = max_node_tag_;
+  c.max_element_tag_ = max_element_tag_;
+  c.finalized_ = true;
+  // Outgoing half-edges, and which nodes have quads outside the copy.
+  out.frozen.assign(out.node.size(), 0);
+  for (std::uint32_t i = 0; i < quads.size() * 4; ++i) {
+    const std::uint32_t v = c.corner_[i].idx();
+    if (!c.node_he_[v].is_valid()) c.node_he_[v] = HalfEdge(i);
+  }
+  for (std::uint32_t v = 0; v < out.node.size(); ++v) {
+    c.compute_canonical_out(Node(v), c.node_he_[v]);
+    // Every quad around the source node must be in the copy (the fan is walked counter-clockwise
+    // from the canonical half-edge: all the way round, or to the boundary).
+    const HalfEdge start = node_he_[out.node[v].idx()];
+    HalfEdge h = start;
+    for (int guard = 0; guard < kMaxFan && h.is_valid(); ++guard) {
+      if (!local_quad.contains(quad_of(h).idx())) {
+        out.frozen[v] = 1;
+        break;
+      }
+      h = ccw_rotated(h);
+      if (h == start) break;
+    }
+  }
+}
+
 void QuadMesh::compact() {
   std::vector<std::uint32_t> node_map(node_capacity(), Node::invalid_index);
   std::uint32_t n = 0;

@@ -66,6 +66,8 @@ struct BuildProblem {
   std::string message;
 };
 
+struct SubMesh;
+
 class QuadMesh {
  public:
   QuadMesh() = default;
@@ -200,6 +202,11 @@ class QuadMesh {
   //! Removes deleted entries, keeping the relative order of the live ones. Invalidates handles.
   void compact();
 
+  //! A copy of part of the mesh (see SubMesh): `quads` (live, sorted, each once), their nodes, and
+  //! `lines` (live, sorted) whose two nodes are among them. Everything else of the model (surfaces,
+  //! curve end points, model points, tag high-water marks) is copied whole.
+  void extract(const std::vector<Quad>& quads, const std::vector<Line>& lines, SubMesh& out) const;
+
   //! Recomputes the normal of every surface from its quads (area-weighted).
   void update_surface_normals();
 
@@ -245,6 +252,19 @@ class QuadMesh {
   std::size_t n_live_nodes_ = 0, n_live_quads_ = 0, n_live_lines_ = 0;
   std::size_t max_node_tag_ = 0, max_element_tag_ = 0;
   bool finalized_ = false;
+};
+
+//! Part of a mesh, copied so that it can be edited on its own (a patch around some lassos, worked
+//! on by one thread while others work on other patches). Local entries follow the source's order;
+//! the vectors map local indices to source ones. Edges shared with quads outside the copy are
+//! boundary edges in it: a node with quads outside (`frozen`) must not be moved, merged or have
+//! its quads changed, since the copy does not see all of them.
+struct SubMesh {
+  QuadMesh mesh;
+  std::vector<Node> node;              //!< local node index -> source node
+  std::vector<Quad> quad;              //!< local quad index -> source quad
+  std::vector<Line> line;              //!< local line index -> source line
+  std::vector<std::uint8_t> frozen;    //!< per local node: it has quads outside the copy
 };
 
 }  // namespace quadlasso

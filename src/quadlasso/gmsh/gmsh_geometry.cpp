@@ -231,6 +231,7 @@ CurvePoint GmshGeometry::project_to_curve(int curve, const Vec3& p) const {
     return (value(tt) - p).dot((value(hi) - value(lo)) / (hi - lo));
   };
   double t = 0;
+  const std::lock_guard<std::mutex> lock(gmsh_mutex_);
   try {
     // Size-field evaluation may have made another model current: projections need this one.
     std::string current;

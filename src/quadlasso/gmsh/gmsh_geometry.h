@@ -19,6 +19,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -61,7 +62,7 @@ class GmshGeometry : public Geometry {
 
   //! The orthogonal projection of p onto model curve `curve` (the closest point of the curve,
   //! its end points included) and its parameter. Returns p itself with u NaN for a curve the model
-  //! does not have.
+  //! does not have. May be called from several threads (Gmsh is called under a lock).
   CurvePoint project_to_curve(int curve, const Vec3& p) const override;
   bool exact() const override { return true; }
   //! A curve Gmsh calls a "Line", or whose samples all lie on the segment between its ends.
@@ -96,6 +97,8 @@ class GmshGeometry : public Geometry {
     bool straight = false;
   };
   std::string path_, model_;
+  // Coarsening projects from several threads; Gmsh's API is not thread-safe.
+  mutable std::mutex gmsh_mutex_;
   std::map<int, Curve> curves_;
   std::map<int, Vec3> points_;
   double size_ = 1;

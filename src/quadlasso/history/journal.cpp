@@ -150,6 +150,13 @@ std::vector<Line> Journal::lines_at(Node v) {
   return out;
 }
 
+void Journal::lines_at(Node v, std::vector<Line>& out) const {
+  assert(line_index_built_);
+  auto range = line_index_.equal_range(v.idx());
+  for (auto it = range.first; it != range.second; ++it)
+    if (!mesh_.is_deleted(Line(it->second))) out.push_back(Line(it->second));
+}
+
 // ------------------------------------------------------------------------------ edits
 
 Node Journal::add_node(const Vec3& p, const NodeClass& c) {

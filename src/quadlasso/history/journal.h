@@ -80,6 +80,11 @@ class Journal {
 
   //! Live line elements with `v` as an end (an index kept up to date by the journal).
   std::vector<Line> lines_at(Node v);
+  //! Builds the node -> line index now, so that the const lookup below may be used (by several
+  //! threads at once, while nothing edits the mesh).
+  void build_line_index() { ensure_line_index(); }
+  //! Appends the live lines at `v` to `out` (unsorted). Needs build_line_index() first.
+  void lines_at(Node v, std::vector<Line>& out) const;
 
   // ------------------------------------------------------------- history
   //! Records so far; a mark to undo back to.

@@ -46,8 +46,18 @@ void distinct(std::vector<int>& tags) {
 
 CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
                            const std::vector<std::pair<Node, Node>>& joins, const Geometry* geometry) {
-  thread_local PlanScratch sc;
   CollapsePlan plan;
+  plan_collapse(m, remove, joins, geometry, plan);
+  return plan;
+}
+
+void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,
+                   const Geometry* geometry, CollapsePlan& plan) {
+  thread_local PlanScratch sc;
+  plan.refusal.clear();
+  std::size_t n_groups = 0;
+  // Groups are filled in place, so their node lists keep their memory from call to call.
+  auto done = [&]() { plan.groups.resize(n_groups); };
   plan.remove = remove;
   std::sort(plan.remove.begin(), plan.remove.end());
   plan.remove.erase(std::unique(plan.remove.begin(), plan.remove.end()), plan.remove.end());
@@ -76,8 +86,9 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
   for (std::size_t g0 = 0; g0 < sc.by_root.size();) {
     std::size_t g1 = g0;
     while (g1 < sc.by_root.size() && sc.by_root[g1].first == sc.by_root[g0].first) ++g1;
-    MergeGroup g;
-    g.nodes.reserve(g1 - g0);
+    if (plan.groups.size() <= n_groups) plan.groups.emplace_back();
+    MergeGroup& g = plan.groups[n_groups];
+    g.nodes.clear();
     for (std::size_t k = g0; k < g1; ++k) g.nodes.push_back(Node(sc.by_root[k].second));
     g0 = g1;
     std::vector<Node>& points = sc.points;
@@ -114,12 +125,14 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
       const Node other = fixed.size() > 1 ? fixed[1] : points[0];
       plan.refusal = fmt::format("it would merge nodes {} and {}, which must stay (periodic nodes or model points)",
                                  m.tag(fixed[0]), m.tag(other));
-      return plan;
+      done();
+      return;
     }
     if (point_tags.size() > 1) {
       plan.refusal = fmt::format("it would merge model points {} and {} (nodes {} and {})", point_tags[0], point_tags[1],
                                  m.tag(points[0]), m.tag(points[1]));
-      return plan;
+      done();
+      return;
     }
     if (!points.empty()) {
       const int p = point_tags[0];
@@ -127,7 +140,8 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
         if (!m.curve_has_point(m.classification(v).entity, p)) {
           plan.refusal = fmt::format("it would move node {} of curve {} onto model point {}, which does not bound it",
                                      m.tag(v), m.classification(v).entity, p);
-          return plan;
+          done();
+          return;
         }
       // An embedded (interior) curve loses no area when its node merges into the point.
       if (geometry)
@@ -135,7 +149,8 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
           if (!geometry->straight(m.classification(v).entity) && m.is_boundary(v)) {
             plan.refusal = fmt::format("it would merge node {} into model point {} along curve {}, which is not straight",
                                        m.tag(v), p, m.classification(v).entity);
-            return plan;
+            done();
+            return;
           }
       g.keep = points[0];
       g.target = m.position(g.keep);
@@ -143,7 +158,8 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
     } else if (curve_tags.size() > 1) {
       plan.refusal = fmt::format("it would merge nodes of curves {} and {} (nodes {} and {})", curve_tags[0], curve_tags[1],
                                  m.tag(curve_nodes.front()), m.tag(curve_nodes.back()));
-      return plan;
+      done();
+      return;
     } else if (!curve_nodes.empty()) {
       g.keep = curve_nodes[0];
       g.cls = m.classification(g.keep);
@@ -153,7 +169,8 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
         plan.refusal = fmt::format("it would merge nodes {} and {} along curve {}, which is not straight (the boundary "
                                    "would lose area)",
                                    m.tag(curve_nodes[0]), m.tag(curve_nodes[1]), g.cls.entity);
-        return plan;
+        done();
+        return;
       }
       if (curve_nodes.size() == 1) {
         g.target = m.position(g.keep);
@@ -172,7 +189,8 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
     } else {
       if (surface_tags.size() > 1) {
         plan.refusal = fmt::format("it would merge interior nodes of surfaces {} and {}", surface_tags[0], surface_tags[1]);
-        return plan;
+        done();
+        return;
       }
       g.keep = g.nodes[0];
       g.cls = m.classification(g.keep);
@@ -185,8 +203,9 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
       g.target = m.position(g.keep);
       g.cls = m.classification(g.keep);
     }
-    plan.groups.push_back(std::move(g));
+    ++n_groups;
   }
+  done();
 
   // A node of the removed quads that keeps no quad and is not merged would be left alone.
   sc.removed.clear();
@@ -195,7 +214,8 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
   for (Quad q : plan.remove) {
     if (m.is_deleted(q)) {
       plan.refusal = fmt::format("quad {} is already deleted", m.tag(q));
-      return plan;
+      done();
+      return;
     }
     for (int k = 0; k < 4; ++k) {
       const Node v = m.corner(q, k);
@@ -204,11 +224,11 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
       const bool keeps_one = std::any_of(sc.fan.begin(), sc.fan.end(), [&](Quad f) { return !removed(f); });
       if (!keeps_one) {
         plan.refusal = fmt::format("it would leave {} node {} without quads", dim_name(m.classification(v).dim), m.tag(v));
-        return plan;
+        done();
+        return;
       }
     }
   }
-  return plan;
 }
 
 bool is_collapse_ok(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,

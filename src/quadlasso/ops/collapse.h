@@ -50,6 +50,9 @@ struct CollapsePlan {
 //! move when several meet: the first one's position is kept).
 CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
                            const std::vector<std::pair<Node, Node>>& joins, const Geometry* geometry);
+//! The same into `out`, reusing its memory (for callers that plan many collapses).
+void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,
+                   const Geometry* geometry, CollapsePlan& out);
 
 //! The paired check: is_collapse_ok() answers without editing whether plan_collapse allows it.
 bool is_collapse_ok(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,

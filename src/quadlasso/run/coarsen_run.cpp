@@ -48,6 +48,7 @@ CheckedRequest check_coarsen_request(const CoarsenRequest& r, OptionStyle style)
   if (r.threads) c.threads = static_cast<int>(std::min<long long>(*r.threads, 1 << 16));
 
   CoarsenOptions& o = c.options;
+  o.threads = c.threads;
   if (r.method == "lasso") o.method = CoarsenMethod::lasso;
   else if (r.method == "adaptive-chord") o.method = CoarsenMethod::adaptive_chord;
   else throw usage(fmt::format("unknown {} '{}' (use lasso or adaptive-chord)", opt("method"), r.method));

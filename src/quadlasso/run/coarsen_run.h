@@ -49,7 +49,7 @@ struct CheckedRequest {
   CoarsenOptions options;
   bool by_size = false;   //!< coarsen_to_size rather than coarsen
   double trigger = 1.5;   //!< with by_size
-  int threads = 1;        //!< threads asked for (validated; see coarsen.h for what uses them)
+  int threads = 0;        //!< threads asked for; 0 (not given): every core (CoarsenOptions::threads)
 };
 
 //! Checks a request the way `quadlasso coarsen` does and makes its options. Throws InputError

@@ -26,6 +26,8 @@ nlohmann::json coarsen_report_json(const CoarsenReport& r) {
     pj["chosen"] = p.chosen;
     pj["pulled"] = p.pulled;
     pj["refused"] = p.refused;
+    pj["repaired"] = p.repaired;
+    pj["projection"] = {{"removed", p.projected_removed}, {"quality_overestimated", p.quality_overestimated}};
     pj["removed"] = p.removed;
     pj["operations"] = {{"edge_swap", p.edge_swaps}, {"face_open", p.face_opens}, {"template", p.templates}};
     pj["branch_and_bound"] = {{"nodes", p.bb_nodes}, {"optimal", p.bb_optimal}, {"components", p.bb_components}};

@@ -18,6 +18,8 @@ namespace quadlasso {
 namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
+// The largest fan whose Chebyshev centre is computed when untangling (see visit()).
+constexpr std::size_t kChebyshevFan = 8;
 
 // The quality of the quads around one node. `better` is the acceptance rule: a move may never
 // lower the worst scaled Jacobian nor add to the number of inverted quads (so a fan without one
@@ -96,6 +98,15 @@ class Smoother {
 
  private:
   const Vec3& pos(const Ref& r) const { return r.slot >= 0 ? work_[static_cast<std::size_t>(r.slot)] : m_.position(r.node); }
+  // What a visit of one node needs about each quad of its fan: the other three corners (fixed
+  // while the node is visited) and what does not depend on the node.
+  struct FanTerm {
+    Vec3 a, b, c, n;       // corners after, opposite and before the node's; the quad's normal
+    double ca = 0, cb = 0;  // |c - a|, |c - b|
+    double at_c = 0;        // scaled Jacobian of the corner at c
+    bool short_edge = false;  // an edge not at the node has no length: the quad scores 0
+  };
+  void prepare(const FreeNode& f);
   FanQuality evaluate(const FreeNode& f, const Vec3& x, const FanQuality* rival = nullptr) const;
   bool constrain(const FreeNode& f, const Vec3& c, Vec3& x, double& u) const;
   void raw_candidates(const FreeNode& f, const Vec3& p, std::vector<Vec3>& out) const;
@@ -111,6 +122,8 @@ class Smoother {
   std::vector<Vec3> work_;   // current positions of the free nodes
   std::vector<double> u_;    // current curve parameters of the free nodes
   std::vector<Vec3> targets_;  // scratch for visit(), kept to avoid an allocation per node
+  std::vector<FanTerm> terms_;  // the fan of the node being visited (prepare())
+  std::vector<std::uint8_t> untangled_;  // per node: Chebyshev targets tried this call (bounded)
 };
 
 void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
@@ -221,14 +234,43 @@ void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
 // cannot be better() than the rival (a quad below the rival's worst, or more inverted quads) and
 // returns a quality that is not better() than it: the search gets the same answer with fewer quads
 // measured.
+void Smoother::prepare(const FreeNode& f) {
+  terms_.resize(f.fan.size());
+  for (std::size_t i = 0; i < f.fan.size(); ++i) {
+    const FanEntry& e = f.fan[i];
+    const LocalQuad& lq = quads_[static_cast<std::size_t>(e.quad)];
+    FanTerm& t = terms_[i];
+    t.a = pos(lq.corner[static_cast<std::size_t>((e.k + 1) % 4)]);
+    t.c = pos(lq.corner[static_cast<std::size_t>((e.k + 2) % 4)]);
+    t.b = pos(lq.corner[static_cast<std::size_t>((e.k + 3) % 4)]);
+    t.n = lq.normal;
+    t.ca = (t.c - t.a).norm();
+    t.cb = (t.c - t.b).norm();
+    t.short_edge = t.ca < DBL_MIN || t.cb < DBL_MIN;
+    t.at_c = t.short_edge ? 0.0 : t.n.dot((t.b - t.c).cross(t.a - t.c)) / (t.ca * t.cb);
+  }
+}
+
+// The quality of the fan with the node at x, from the terms prepare() made: per quad only the
+// three corners that depend on the node are measured (the scaled Jacobian of corner_scaled_jacobian
+// at each). With a rival, it stops as soon as the position cannot be better() than the rival (a
+// quad below the rival's worst, or more inverted quads) and returns a quality that is not better()
+// than it: the search gets the same answer with fewer quads measured.
 FanQuality Smoother::evaluate(const FreeNode& f, const Vec3& x, const FanQuality* rival) const {
   FanQuality fq;
   double sum = 0;
-  for (const FanEntry& e : f.fan) {
-    const LocalQuad& lq = quads_[static_cast<std::size_t>(e.quad)];
-    std::array<Vec3, 4> p;
-    for (int c = 0; c < 4; ++c) p[static_cast<std::size_t>(c)] = c == e.k ? x : pos(lq.corner[static_cast<std::size_t>(c)]);
-    const double sj = scaled_jacobian(p, lq.normal);
+  for (const FanTerm& t : terms_) {
+    const Vec3 xa = t.a - x, xb = t.b - x;
+    const double la = xa.norm(), lb = xb.norm();
+    double sj;
+    if (t.short_edge || la < DBL_MIN || lb < DBL_MIN) {
+      sj = 0.0;
+    } else {
+      const double at_x = t.n.dot(xa.cross(xb)) / (la * lb);                 // corner at the node
+      const double at_a = t.n.dot((t.c - t.a).cross(x - t.a)) / (t.ca * la);  // corner after it
+      const double at_b = t.n.dot((x - t.b).cross(t.c - t.b)) / (lb * t.cb);  // corner before it
+      sj = std::min(std::min(at_x, at_a), std::min(at_b, t.at_c));
+    }
     fq.min = std::min(fq.min, sj);
     fq.inverted += sj <= 0.0;
     sum += sj;
@@ -384,6 +426,7 @@ bool Smoother::visit(std::size_t i) {
   const Vec3 p = work_[i];
   const double h = local_size(f, p);
   if (!(h > 0) || !std::isfinite(h)) return false;
+  prepare(f);
   const FanQuality q0 = evaluate(f, p);
   Vec3 bx = p;
   double bu = u_[i];
@@ -408,7 +451,10 @@ bool Smoother::visit(std::size_t i) {
     // between the two curve neighbours.
     raw.clear();
     Vec3 c;
-    if (!f.on_curve && chebyshev_centre(f, p, h, c)) {
+    // The Chebyshev centre costs O(valence^4): tried at most twice a call for each node, and only
+    // where the fan is not larger than kChebyshevFan quads, so a node's cost stays bounded.
+    if (!f.on_curve && f.fan.size() <= kChebyshevFan && untangled_[i] < 2 && chebyshev_centre(f, p, h, c)) {
+      ++untangled_[i];
       raw.push_back(c);
       raw.push_back(p + 0.5 * (c - p));
       raw.push_back(p + 0.25 * (c - p));
@@ -436,6 +482,7 @@ bool Smoother::visit(std::size_t i) {
 
 void Smoother::run(SmoothReport& report) {
   std::vector<std::uint8_t> active(nodes_.size(), 1);
+  untangled_.assign(nodes_.size(), 0);
   for (int sweep = 0; sweep < opt_.iterations; ++sweep) {
     ++report.sweeps;
     bool moved = false;

@@ -1,0 +1,364 @@
+#include "quadlasso/coarsen/patch.h"
+
+#include <algorithm>
+
+#include "quadlasso/core/scratch.h"
+
+namespace quadlasso {
+
+namespace {
+
+// A lasso of the mesh in the patch's numbering (quads keep their corner order, so half-edges map
+// by corner). False when one of its quads is not in the patch.
+bool to_local(const StampMap<std::uint32_t>& local, const Lasso& l, Lasso& out) {
+  out = Lasso{};
+  out.closed = l.closed;
+  out.origin = l.origin;
+  out.family = l.family;
+  auto quad = [&](Quad q, Quad& lq) {
+    const std::uint32_t* i = local.find(q.idx());
+    if (i == nullptr) return false;
+    lq = Quad(*i);
+    return true;
+  };
+  auto half = [&](HalfEdge h, HalfEdge& lh) {
+    if (!h.is_valid()) {
+      lh = HalfEdge();
+      return true;
+    }
+    Quad lq;
+    if (!quad(quad_of(h), lq)) return false;
+    lh = half_edge(lq, corner_of(h));
+    return true;
+  };
+  out.quads.resize(l.quads.size());
+  for (std::size_t k = 0; k < l.quads.size(); ++k)
+    if (!quad(l.quads[k], out.quads[k])) return false;
+  out.exits.resize(l.exits.size());
+  for (std::size_t k = 0; k < l.exits.size(); ++k)
+    if (!half(l.exits[k], out.exits[k])) return false;
+  return half(l.first_end, out.first_end) && half(l.last_end, out.last_end);
+}
+
+bool frozen(const SubMesh& sub, Node v) { return v.idx() < sub.frozen.size() && sub.frozen[v.idx()] != 0; }
+
+// Whether the edits since `mark` touch a frozen node: move, merge, reclassify it, or change which
+// quads it has (the patch does not see all of them, so it cannot judge such a change).
+bool touches_frozen(const Journal& j, std::size_t mark, const SubMesh& sub) {
+  const QuadMesh& m = j.mesh();
+  const auto& recs = j.records();
+  for (std::size_t r = mark; r < recs.size(); ++r) {
+    const EditRecord& rec = recs[r];
+    switch (rec.kind) {
+      case EditRecord::Kind::move_node:
+      case EditRecord::Kind::delete_node:
+      case EditRecord::Kind::set_class:
+        if (frozen(sub, Node(rec.index))) return true;
+        break;
+      case EditRecord::Kind::add_quad:
+      case EditRecord::Kind::delete_quad:
+        if (rec.index < m.quad_capacity())
+          for (int k = 0; k < 4; ++k)
+            if (frozen(sub, m.corner(Quad(rec.index), k))) return true;
+        break;
+      case EditRecord::Kind::set_corners: {
+        // The frozen corners before and after must be the same nodes.
+        const auto now = m.corners(Quad(rec.index));
+        for (Node a : rec.corners)
+          if (frozen(sub, a) && std::find(now.begin(), now.end(), a) == now.end()) return true;
+        for (Node b : now)
+          if (frozen(sub, b) && std::find(rec.corners.begin(), rec.corners.end(), b) == rec.corners.end()) return true;
+        break;
+      }
+      default:
+        break;
+    }
+  }
+  return false;
+}
+
+// The net change since `mark`: every entity a record names, in its state now.
+PatchDelta capture(const Journal& j, std::size_t mark) {
+  const QuadMesh& m = j.mesh();
+  thread_local StampSet seen_nodes, seen_quads, seen_lines;
+  seen_nodes.clear();
+  seen_quads.clear();
+  seen_lines.clear();
+  std::vector<std::uint32_t> nodes, quads, lines;
+  const auto& recs = j.records();
+  for (std::size_t r = mark; r < recs.size(); ++r) {
+    const EditRecord& rec = recs[r];
+    switch (rec.kind) {
+      case EditRecord::Kind::add_node:
+      case EditRecord::Kind::delete_node:
+      case EditRecord::Kind::move_node:
+      case EditRecord::Kind::set_class:
+        if (seen_nodes.insert(rec.index)) nodes.push_back(rec.index);
+        break;
+      case EditRecord::Kind::add_quad:
+      case EditRecord::Kind::delete_quad:
+      case EditRecord::Kind::set_corners:
+        if (seen_quads.insert(rec.index)) quads.push_back(rec.index);
+        break;
+      case EditRecord::Kind::add_line:
+      case EditRecord::Kind::delete_line:
+      case EditRecord::Kind::set_line_nodes:
+        if (seen_lines.insert(rec.index)) lines.push_back(rec.index);
+        break;
+    }
+  }
+  std::sort(nodes.begin(), nodes.end());
+  std::sort(quads.begin(), quads.end());
+  std::sort(lines.begin(), lines.end());
+  PatchDelta d;
+  for (std::uint32_t i : nodes) {
+    PatchDelta::NodeState s;
+    s.local = i;
+    s.live = i < m.node_capacity() && !m.is_deleted(Node(i));
+    if (s.live) {
+      s.pos = m.position(Node(i));
+      s.cls = m.classification(Node(i));
+    }
+    d.nodes.push_back(s);
+  }
+  for (std::uint32_t i : quads) {
+    PatchDelta::QuadState s;
+    s.local = i;
+    s.live = i < m.quad_capacity() && !m.is_deleted(Quad(i));
+    if (s.live) {
+      for (int k = 0; k < 4; ++k) s.corners[static_cast<std::size_t>(k)] = m.corner(Quad(i), k).idx();
+      s.surface = m.surface(Quad(i));
+    }
+    d.quads.push_back(s);
+  }
+  for (std::uint32_t i : lines) {
+    PatchDelta::LineState s;
+    s.local = i;
+    s.live = i < m.line_capacity() && !m.is_deleted(Line(i));
+    if (s.live) {
+      const auto ln = m.line_nodes(Line(i));
+      s.nodes = {ln[0].idx(), ln[1].idx()};
+      s.curve = m.curve(Line(i));
+    }
+    d.lines.push_back(s);
+  }
+  return d;
+}
+
+}  // namespace
+
+std::vector<Quad> patch_quads(const QuadMesh& m, const std::vector<Quad>& seeds, int radius) {
+  thread_local StampSet in;
+  thread_local std::vector<Quad> frontier, next, fan;
+  in.clear();
+  std::vector<Quad> out;
+  frontier.clear();
+  for (Quad q : seeds)
+    if (!m.is_deleted(q) && in.insert(q.idx())) frontier.push_back(q);
+  out = frontier;
+  for (int r = 0; r < radius && !frontier.empty(); ++r) {
+    next.clear();
+    for (Quad q : frontier)
+      for (int k = 0; k < 4; ++k) {
+        m.quads_around(m.corner(q, k), fan);
+        for (Quad f : fan)
+          if (in.insert(f.idx())) next.push_back(f);
+      }
+    out.insert(out.end(), next.begin(), next.end());
+    frontier.swap(next);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls,
+                       const PatchOptions& opt) {
+  const QuadMesh& gm = j.mesh();
+  PatchResult res;
+  std::vector<Line> lines;
+  for (Quad q : quads)
+    for (int k = 0; k < 4; ++k) j.lines_at(gm.corner(q, k), lines);
+  std::sort(lines.begin(), lines.end());
+  lines.erase(std::unique(lines.begin(), lines.end()), lines.end());
+  gm.extract(quads, lines, res.sub);
+  QuadMesh& lm = res.sub.mesh;
+  std::vector<std::uint8_t> movable(lm.node_capacity(), 0);
+  for (std::size_t i = 0; i < movable.size(); ++i) {
+    const Node g = res.sub.node[i];
+    const bool region = opt.movable == nullptr || g.idx() >= opt.movable->size() || (*opt.movable)[g.idx()] != 0;
+    movable[i] = !res.sub.frozen[i] && region;
+  }
+  thread_local StampMap<std::uint32_t> local;
+  local.clear();
+  for (std::uint32_t i = 0; i < quads.size(); ++i) local.set(quads[i].idx(), i);
+
+  Journal lj(lm);
+  PullOptions po = opt.pull;
+  po.movable = &movable;  // nodes made in the patch lie beyond its end: they may move
+  res.accepted.assign(pulls.size(), 0);
+  std::vector<Lasso> local_lassos;
+  for (std::size_t k = 0; k < pulls.size(); ++k) {
+    const PatchPull& pull = pulls[k];
+    local_lassos.assign(pull.lassos.size(), Lasso{});
+    bool mapped = true;
+    for (std::size_t i = 0; i < pull.lassos.size(); ++i) mapped = mapped && to_local(local, *pull.lassos[i], local_lassos[i]);
+    if (!mapped) {
+      res.refused_lassos += pull.lassos.size();
+      continue;
+    }
+    auto attempt = [&](const std::vector<std::size_t>& which) {
+      std::vector<LassoPlan> plans(which.size());
+      for (std::size_t i = 0; i < which.size(); ++i) {
+        const Lasso& l = local_lassos[which[i]];
+        if (pull.plan_ops[which[i]]) {
+          plans[i] = plan_lasso(lj, l, opt.geometry, opt.plan);
+          if (!plans[i].projection.legal) return false;
+          if (opt.plan.ops.straighten && plans[i].corners_left > 0) return false;
+        } else {
+          plans[i].lasso = to_rungs(lm, l);
+        }
+      }
+      std::vector<const LassoPlan*> ptrs;
+      for (const LassoPlan& p : plans) ptrs.push_back(&p);
+      const std::size_t mark = lj.mark();
+      const PullOutcome out = pull_lassos(lj, ptrs, opt.geometry, po);
+      if (!out.ok) return false;
+      if (out.min_quality < pull.floor || touches_frozen(lj, mark, res.sub)) {
+        lj.undo_to(mark);
+        return false;
+      }
+      PatchDelta d = capture(lj, mark);
+      d.pull = k;
+      d.lassos = which.size();
+      d.removed = out.removed;
+      d.min_quality = out.min_quality;
+      d.valence_repairs = out.valence_repairs;
+      for (const CornerOp& op : out.ops) {
+        if (op.kind == CornerOp::Kind::edge_swap) ++d.edge_swaps;
+        if (op.kind == CornerOp::Kind::face_open) ++d.face_opens;
+        if (op.kind == CornerOp::Kind::template_insertion) ++d.templates;
+      }
+      res.deltas.push_back(std::move(d));
+      res.accepted[k] = 1;
+      return true;
+    };
+    std::vector<std::size_t> all(pull.lassos.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    if (attempt(all)) continue;
+    if (all.size() == 1 || !pull.singly_if_refused) {
+      res.refused_lassos += all.size();
+      continue;
+    }
+    for (std::size_t i : all)
+      if (!attempt({i})) ++res.refused_lassos;
+  }
+  return res;
+}
+
+PatchPlan plan_in_patch(const Journal& j, const Lasso& lasso, int radius, const Geometry* geometry, const PlanOptions& options) {
+  const QuadMesh& gm = j.mesh();
+  const std::vector<Quad> quads = patch_quads(gm, lasso.quads, radius);
+  std::vector<Line> lines;
+  for (Quad q : quads)
+    for (int k = 0; k < 4; ++k) j.lines_at(gm.corner(q, k), lines);
+  std::sort(lines.begin(), lines.end());
+  lines.erase(std::unique(lines.begin(), lines.end()), lines.end());
+  thread_local SubMesh sub;
+  gm.extract(quads, lines, sub);
+  thread_local StampMap<std::uint32_t> local;
+  local.clear();
+  for (std::uint32_t i = 0; i < quads.size(); ++i) local.set(quads[i].idx(), i);
+  PatchPlan out;
+  Lasso l;
+  if (!to_local(local, lasso, l)) return out;
+  Journal lj(sub.mesh);
+  const LassoPlan plan = plan_lasso(lj, l, geometry, options);
+  out.legal = plan.projection.legal;
+  out.has_ops = !plan.ops.empty();
+  out.removed = plan.removed;
+  out.quality = plan.projection.min_quality;
+  out.corners_left = plan.corners_left;
+  return out;
+}
+
+bool apply_patch_delta(Journal& j, const PatchResult& patch, const PatchDelta& delta, PatchMap& map) {
+  const QuadMesh& m = j.mesh();
+  if (map.node.empty() && map.quad.empty()) {
+    map.node = patch.sub.node;
+    map.quad = patch.sub.quad;
+    map.line = patch.sub.line;
+  }
+  // Entries this delta makes, to forget if the mesh refuses it.
+  std::vector<std::uint32_t> made_nodes, made_quads, made_lines;
+  auto node = [&](std::uint32_t local) { return local < map.node.size() ? map.node[local] : Node(); };
+  Transaction tx(j);
+  std::vector<Node> deletes;
+  for (const PatchDelta::NodeState& s : delta.nodes) {
+    const Node g = node(s.local);
+    if (!g.is_valid()) {
+      if (!s.live) continue;  // made and removed again in the patch
+      if (map.node.size() <= s.local) map.node.resize(s.local + 1);
+      map.node[s.local] = j.add_node(s.pos, s.cls);
+      made_nodes.push_back(s.local);
+      continue;
+    }
+    if (!s.live) {
+      deletes.push_back(g);
+      continue;
+    }
+    if (m.position(g) != s.pos) j.move_node(g, s.pos);
+    if (m.classification(g) != s.cls) j.set_class(g, s.cls);
+  }
+  bool ok = true;
+  for (const PatchDelta::QuadState& s : delta.quads) {
+    const Quad g = s.local < map.quad.size() ? map.quad[s.local] : Quad();
+    std::array<Node, 4> corners{};
+    if (s.live)
+      for (std::size_t k = 0; k < 4; ++k) {
+        corners[k] = node(s.corners[k]);
+        ok = ok && corners[k].is_valid();
+      }
+    if (!ok) break;
+    if (!g.is_valid()) {
+      if (!s.live) continue;
+      if (map.quad.size() <= s.local) map.quad.resize(s.local + 1);
+      map.quad[s.local] = j.add_quad(corners, s.surface);
+      made_quads.push_back(s.local);
+      continue;
+    }
+    if (!s.live) j.delete_quad(g);
+    else if (m.corners(g) != corners) j.set_corners(g, corners);
+  }
+  for (const PatchDelta::LineState& s : delta.lines) {
+    if (!ok) break;
+    const Line g = s.local < map.line.size() ? map.line[s.local] : Line();
+    const Node a = s.live ? node(s.nodes[0]) : Node(), b = s.live ? node(s.nodes[1]) : Node();
+    if (s.live && (!a.is_valid() || !b.is_valid())) {
+      ok = false;
+      break;
+    }
+    if (!g.is_valid()) {
+      if (!s.live) continue;
+      if (map.line.size() <= s.local) map.line.resize(s.local + 1);
+      map.line[s.local] = j.add_line(a, b, s.curve);
+      made_lines.push_back(s.local);
+      continue;
+    }
+    if (!s.live) j.delete_line(g);
+    else if (m.line_nodes(g) != std::array<Node, 2>{a, b}) j.set_line_nodes(g, a, b);
+  }
+  if (ok)
+    for (Node v : deletes) j.delete_node(v);
+  // The patch checked the quality; the mesh checks that the change fits where it goes.
+  CommitCheck check;
+  check.require_positive = false;
+  check.allow_doublets = true;
+  if (ok && tx.commit(check)) return true;
+  tx.rollback();  // (a refused commit has rolled back already)
+  for (std::uint32_t i : made_nodes) map.node[i] = Node();
+  for (std::uint32_t i : made_quads) map.quad[i] = Quad();
+  for (std::uint32_t i : made_lines) map.line[i] = Line();
+  return false;
+}
+
+}  // namespace quadlasso

@@ -1,0 +1,112 @@
+#pragma once
+//! \file patch.h
+//! Pulls worked on in patches: copies of the mesh around a few chosen lassos, edited on their own
+//! (so that several threads can pull lassos at once), whose net changes are then written into the
+//! mesh through its journal, one accepted pull after another, in a fixed order.
+//!
+//! A patch is the quads within `radius` rings of its lassos' quads. Its nodes that have quads
+//! outside the patch are frozen: nothing moves, merges or splits them, so what a patch changes is
+//! invisible to any patch that shares no quad with it. Patches of one batch share no quad; each
+//! is worked on from the mesh as the batch found it, and the results are written in batch order:
+//! the outcome is the same whatever thread worked on which patch, and whatever their number.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "quadlasso/coarsen/corner_ops.h"
+#include "quadlasso/coarsen/lasso.h"
+#include "quadlasso/coarsen/pull.h"
+#include "quadlasso/core/geometry.h"
+#include "quadlasso/history/journal.h"
+
+namespace quadlasso {
+
+//! One pull to try: lassos pulled together as one stitch, each with or without a plan of corner
+//! operations (made in the patch, just before the pull).
+struct PatchPull {
+  std::vector<const Lasso*> lassos;
+  std::vector<std::uint8_t> plan_ops;  //!< per lasso: choose corner operations first
+  double floor = 0.3;                  //!< least scaled Jacobian the pull may leave
+  //! When the joint pull is refused, try the lassos one by one (each against the same floor).
+  bool singly_if_refused = true;
+};
+
+struct PatchOptions {
+  int radius = 4;        //!< rings of quads around the lassos' quads
+  PlanOptions plan;      //!< corner operations
+  PullOptions pull;      //!< `movable` is ignored (see `movable`)
+  const Geometry* geometry = nullptr;
+  //! Nodes of the mesh that may move (per node index; beyond the end: may move).
+  const std::vector<std::uint8_t>* movable = nullptr;
+};
+
+//! The net change of one accepted pull, in the patch's local numbering.
+struct PatchDelta {
+  struct NodeState {
+    std::uint32_t local = 0;
+    bool live = false;
+    Vec3 pos = Vec3::Zero();
+    NodeClass cls;
+  };
+  struct QuadState {
+    std::uint32_t local = 0;
+    bool live = false;
+    std::array<std::uint32_t, 4> corners{};
+    int surface = 0;
+  };
+  struct LineState {
+    std::uint32_t local = 0;
+    bool live = false;
+    std::array<std::uint32_t, 2> nodes{};
+    int curve = 0;
+  };
+  std::vector<NodeState> nodes;  //!< increasing local index
+  std::vector<QuadState> quads;
+  std::vector<LineState> lines;
+  std::size_t pull = 0;          //!< which PatchPull (index in the patch's list)
+  std::size_t lassos = 0;        //!< lassos it pulled
+  std::size_t removed = 0;       //!< net quads removed
+  double min_quality = 0;        //!< worst scaled Jacobian it left
+  std::size_t edge_swaps = 0, face_opens = 0, templates = 0, valence_repairs = 0;
+};
+
+//! What working on one patch gave.
+struct PatchResult {
+  SubMesh sub;                     //!< the copy (its local numbering is the deltas')
+  std::vector<PatchDelta> deltas;  //!< accepted pulls, in the order they were made
+  std::size_t refused_lassos = 0;  //!< lassos whose pull was refused
+  std::vector<std::uint8_t> accepted;  //!< per PatchPull: at least one of its lassos was pulled
+};
+
+//! The quads within `radius` rings (sharing a node) of `seeds`, sorted. Reads the mesh only.
+std::vector<Quad> patch_quads(const QuadMesh& m, const std::vector<Quad>& seeds, int radius);
+
+//! Copies the patch `quads` out of the journal's mesh and makes the pulls in it, in order, each
+//! accepted when its result keeps its floor. Reads the mesh only (the journal's line index must
+//! be built): patches that share no quad may be worked on at the same time.
+PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls,
+                       const PatchOptions& options);
+
+//! What planning a lasso's corner operations gives, planned on a copy of the quads within
+//! `radius` rings of it (so that many lassos can be planned at once, each on its own copy).
+struct PatchPlan {
+  bool legal = false;              //!< the plan's stitch respects the geometry
+  bool has_ops = false;            //!< it uses operations
+  std::size_t removed = 0;         //!< net quads removed (LassoPlan::removed)
+  double quality = 0;              //!< projected minimum scaled Jacobian with the operations
+  std::size_t corners_left = 0;    //!< corners once the operations are applied
+};
+PatchPlan plan_in_patch(const Journal& j, const Lasso& lasso, int radius, const Geometry* geometry, const PlanOptions& options);
+
+//! Writes one accepted pull of a patch into the mesh through the journal (one transaction), after
+//! the earlier deltas of the same patch. `map` starts empty for each patch and carries the local
+//! entities made by earlier deltas. Returns false (nothing written) when the mesh refuses it.
+struct PatchMap {
+  std::vector<Node> node;
+  std::vector<Quad> quad;
+  std::vector<Line> line;
+};
+bool apply_patch_delta(Journal& j, const PatchResult& patch, const PatchDelta& delta, PatchMap& map);
+
+}  // namespace quadlasso
