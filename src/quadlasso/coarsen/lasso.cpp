@@ -169,9 +169,9 @@ std::vector<Lasso> border_lassos(const QuadMesh& m, const Contains& contains, co
 // lasso has fewer corners. The paper leaves out such quads too ("border quads that run two wide
 // would be excluded"). `members` (the border quads) gains the quads that become border quads.
 template <class Contains>
-std::unordered_set<std::uint32_t> regularize(const QuadMesh& m, const Contains& base, std::vector<Quad>& members) {
-  std::unordered_set<std::uint32_t> excluded;
-  auto contains = [&](Quad q) { return base(q) && !excluded.count(q.idx()); };
+void regularize(const QuadMesh& m, const Contains& contains, std::vector<Quad>& members, StampSet& excluded,
+                std::vector<Quad>& excluded_list) {
+  // `contains` already leaves out what `excluded` holds.
   std::deque<Quad> todo(members.begin(), members.end());
   std::vector<Quad> fan;
   std::vector<HalfEdge> out;
@@ -203,7 +203,7 @@ std::unordered_set<std::uint32_t> regularize(const QuadMesh& m, const Contains& 
       drop = runs > 1;
     }
     if (!drop) continue;
-    excluded.insert(q.idx());
+    if (excluded.insert(q.idx())) excluded_list.push_back(q);
     for (int k = 0; k < 4; ++k) {
       m.quads_around(m.corner(q, k), fan);
       for (Quad f : fan)
@@ -215,7 +215,6 @@ std::unordered_set<std::uint32_t> regularize(const QuadMesh& m, const Contains& 
   }
   std::sort(members.begin(), members.end());
   members.erase(std::unique(members.begin(), members.end()), members.end());
-  return excluded;
 }
 
 }  // namespace
@@ -265,13 +264,15 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, co
       if (border) members.push_back(q);
     }
     for (int depth = 0; !members.empty(); ++depth) {
-      std::unordered_set<std::uint32_t> excluded;
-      auto contains = [&](Quad q) { return base(q) && !excluded.count(q.idx()); };
+      thread_local StampSet excluded;
+      excluded.clear();
+      std::vector<Quad> excluded_list;
+      auto contains = [&](Quad q) { return base(q) && !excluded.contains(q.idx()); };
       std::vector<Lasso> found;
       // Where the loop meets itself or runs alongside itself (the set is two quads wide there),
       // one quad at fault leaves the set and the loop is traced again.
       for (int attempt = 0; attempt < 16; ++attempt) {
-        for (std::uint32_t x : regularize(m, contains, members)) excluded.insert(x);
+        regularize(m, contains, members, excluded, excluded_list);
         std::vector<Quad> culprits;
         found = border_lassos(m, contains, members, &culprits);
         if (culprits.empty()) break;
@@ -288,7 +289,7 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, co
         for (std::size_t i = 0; i + 1 < culprits.size(); i += 2)
           drop.push_back(exposure(culprits[i + 1]) > exposure(culprits[i]) ? culprits[i + 1] : culprits[i]);
         for (Quad c : drop) {
-          excluded.insert(c.idx());
+          if (excluded.insert(c.idx())) excluded_list.push_back(c);
           for (int i = 0; i < 4; ++i) {
             m.quads_around(m.corner(c, i), fan);
             members.insert(members.end(), fan.begin(), fan.end());
@@ -300,7 +301,7 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, co
       // What leaves the set: the loops' quads and the quads left out; with no usable loop, the
       // whole border band, so that peeling goes on.
       std::vector<Quad> leaving;
-      for (std::uint32_t x : excluded) leaving.push_back(Quad(x));
+      leaving = excluded_list;
       if (found.empty()) {
         for (Quad q : members)
           if (contains(q)) leaving.push_back(q);
@@ -364,8 +365,8 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, co
     // selection can choose the best); a large one gets lattices started only where none is yet.
     const bool all_rings = region_quads.size() <= opt.all_rings_up_to;
     int families = 0;
-    for (std::size_t k = 0; k < region_quads.size() && seeds < opt.max_small_rings; ++k) {
-      const Quad start = region_quads[k];
+    for (std::size_t ri = 0; ri < region_quads.size() && seeds < opt.max_small_rings; ++ri) {
+      const Quad start = region_quads[ri];
       if (m.is_deleted(start) || seeded.contains(start.idx())) continue;
       if (covered.contains(start.idx()) && !all_rings) continue;
       std::deque<Quad> todo{start};

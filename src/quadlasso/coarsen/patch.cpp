@@ -223,7 +223,8 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
       const std::size_t mark = lj.mark();
       const PullOutcome out = pull_lassos(lj, ptrs, opt.geometry, po);
       if (!out.ok) return false;
-      if (out.min_quality < pull.floor || touches_frozen(lj, mark, res.sub)) {
+      // A pull whose operations add as many quads as it removes is no coarsening.
+      if (out.removed == 0 || out.min_quality < pull.floor || touches_frozen(lj, mark, res.sub)) {
         lj.undo_to(mark);
         return false;
       }

@@ -157,7 +157,8 @@ void GmshGeometry::read_current_model() {
       gmsh::model::getType(1, tag, type);
       const Vec3 a = c.p.front(), ab = c.p.back() - c.p.front();
       const double len = ab.norm();
-      c.straight = type == "Line";
+      c.line = type == "Line";
+      c.straight = c.line;
       if (!c.straight && len > 0) {
         c.straight = true;
         for (const Vec3& x : c.p) c.straight = c.straight && ((x - a) - (x - a).dot(ab) / (len * len) * ab).norm() <= 1e-12 * len;
@@ -196,6 +197,31 @@ CurvePoint GmshGeometry::project_to_curve(int curve, const Vec3& p) const {
   auto it = curves_.find(curve);
   if (it == curves_.end() || !p.allFinite()) return best;
   const Curve& c = it->second;
+  if (c.line) {
+    // An affine C(t): the closest point's parameter is the clamped projection on the chord, and
+    // one value of Gmsh's puts the point on the curve.
+    const Vec3 a0 = c.p.front(), ab = c.p.back() - c.p.front();
+    const double len2 = ab.squaredNorm();
+    if (len2 > 0) {
+      const double s = std::clamp((p - a0).dot(ab) / len2, 0.0, 1.0);
+      const double t = s == 0.0 ? c.t0 : s == 1.0 ? c.t1 : c.t0 + s * (c.t1 - c.t0);
+      std::vector<double> x;
+      const std::lock_guard<std::mutex> lock(gmsh_mutex_);
+      try {
+        std::string current;
+        gmsh::model::getCurrent(current);
+        if (current != model_) gmsh::model::setCurrent(model_);
+        gmsh::model::getValue(1, curve, std::vector<double>{t}, x);
+      } catch (const std::string& e) {
+        throw GmshError(fmt::format("Gmsh cannot evaluate curve {} of {}: {}", curve, path_, e));
+      }
+      if (x.size() == 3 && std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2])) {
+        best.p = Vec3(x[0], x[1], x[2]);
+        best.u = t;
+      }
+      return best;
+    }
+  }
 
   // The nearest sample segment gives a bracket around the closest point: its two neighbouring
   // segments.
@@ -232,6 +258,7 @@ CurvePoint GmshGeometry::project_to_curve(int curve, const Vec3& p) const {
   };
   double t = 0;
   const std::lock_guard<std::mutex> lock(gmsh_mutex_);
+
   try {
     // Size-field evaluation may have made another model current: projections need this one.
     std::string current;

@@ -95,6 +95,7 @@ class GmshGeometry : public Geometry {
     std::vector<double> t;   // sample parameters, increasing
     std::vector<Vec3> p;     // the curve at those parameters
     bool straight = false;
+    bool line = false;       // Gmsh calls it a "Line": C(t) is affine in t
   };
   std::string path_, model_;
   // Coarsening projects from several threads; Gmsh's API is not thread-safe.

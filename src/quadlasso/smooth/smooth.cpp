@@ -5,13 +5,13 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
 #include <Eigen/LU>
 
 #include "quadlasso/core/quality.h"
+#include "quadlasso/core/scratch.h"
 
 namespace quadlasso {
 
@@ -50,6 +50,26 @@ struct LocalQuad {
   Vec3 normal = Vec3::UnitZ();
 };
 
+// A run of entries [b, e) of one of the smoother's arrays, and a view of it.
+struct Range {
+  std::uint32_t b = 0, e = 0;
+};
+template <class T>
+struct Slice {
+  const T* first = nullptr;
+  const T* last = nullptr;
+  const T* begin() const { return first; }
+  const T* end() const { return last; }
+  std::size_t size() const { return static_cast<std::size_t>(last - first); }
+  bool empty() const { return first == last; }
+  const T& operator[](std::size_t i) const { return first[i]; }
+  const T& back() const { return last[-1]; }
+};
+template <class T>
+Slice<T> slice(const std::vector<T>& v, Range r) {
+  return {v.data() + r.b, v.data() + r.e};
+}
+
 // Quad `quad` (local index) has the node at corner `k`.
 struct FanEntry {
   int quad = 0;
@@ -61,11 +81,12 @@ struct FreeNode {
   NodeClass cls;
   bool on_curve = false;
   bool closed = false;              // interior node: its quads go all the way round
-  std::vector<FanEntry> fan;        // counter-clockwise, as QuadMesh::quads_around gives them
-  std::vector<Ref> edge_neighbours;
-  std::vector<Ref> curve_neighbours;  // neighbours on the same curve or on one of its end points
-  std::vector<Ref> ring;            // closed fans only: a0, c0, a1, c1, ... (counter-clockwise)
-  std::vector<int> wake;            // other free nodes sharing a quad with this one
+  // Its lists, as ranges of the smoother's shared arrays (see Smoother::fan() and the others):
+  Range fan;               // counter-clockwise, as QuadMesh::quads_around gives them
+  Range edge_neighbours;
+  Range curve_neighbours;  // neighbours on the same curve or on one of its end points
+  Range ring;              // closed fans only: a0, c0, a1, c1, ... (counter-clockwise)
+  Range wake;              // other free nodes sharing a quad with this one
   Vec3 origin = Vec3::Zero();       // surface nodes: the plane the node moves in
   Vec3 n = Vec3::UnitZ(), t1 = Vec3::UnitX(), t2 = Vec3::UnitY();
 };
@@ -89,7 +110,22 @@ bool knows_curve(const Geometry& g, int curve, const Vec3& p, double h) {
 
 class Smoother {
  public:
-  Smoother(const QuadMesh& m, const Geometry* g, const SmoothOptions& o) : m_(m), geo_(g), opt_(o) {}
+  // One per thread, reused from call to call so that its arrays keep their memory.
+  void reset(const QuadMesh& m, const Geometry* g, const SmoothOptions& o) {
+    m_ = &m;
+    geo_ = g;
+    opt_ = &o;
+    nodes_.clear();
+    quads_.clear();
+    work_.clear();
+    u_.clear();
+    fan_all_.clear();
+    nb_all_.clear();
+    cnb_all_.clear();
+    ring_all_.clear();
+    wake_all_.clear();
+    known_curves_.clear();
+  }
 
   void setup(const std::vector<Node>& listed, SmoothReport& report);
   void run(SmoothReport& report);
@@ -97,7 +133,13 @@ class Smoother {
   void write(Journal& j, SmoothReport& report) const;
 
  private:
-  const Vec3& pos(const Ref& r) const { return r.slot >= 0 ? work_[static_cast<std::size_t>(r.slot)] : m_.position(r.node); }
+  const Vec3& pos(const Ref& r) const { return r.slot >= 0 ? work_[static_cast<std::size_t>(r.slot)] : m_->position(r.node); }
+  Slice<FanEntry> fan(const FreeNode& f) const { return slice(fan_all_, f.fan); }
+  Slice<Ref> edge_neighbours(const FreeNode& f) const { return slice(nb_all_, f.edge_neighbours); }
+  Slice<Ref> curve_neighbours(const FreeNode& f) const { return slice(cnb_all_, f.curve_neighbours); }
+  Slice<Ref> ring(const FreeNode& f) const { return slice(ring_all_, f.ring); }
+  Slice<int> wake(const FreeNode& f) const { return slice(wake_all_, f.wake); }
+  bool knows(int curve, const Vec3& p, double h);
   // What a visit of one node needs about each quad of its fan: the other three corners (fixed
   // while the node is visited) and what does not depend on the node.
   struct FanTerm {
@@ -114,10 +156,15 @@ class Smoother {
   bool chebyshev_centre(const FreeNode& f, const Vec3& p, double h, Vec3& out) const;
   bool visit(std::size_t i);
 
-  const QuadMesh& m_;
-  const Geometry* geo_;
-  const SmoothOptions& opt_;
+  const QuadMesh* m_ = nullptr;
+  const Geometry* geo_ = nullptr;
+  const SmoothOptions* opt_ = nullptr;
   std::vector<FreeNode> nodes_;
+  std::vector<FanEntry> fan_all_;
+  std::vector<Ref> nb_all_, cnb_all_, ring_all_;
+  std::vector<int> wake_all_;
+  std::vector<std::pair<int, bool>> known_curves_;  // curves asked about: does the geometry know them
+  StampMap<int> slot_of_, quad_of_;
   std::vector<LocalQuad> quads_;
   std::vector<Vec3> work_;   // current positions of the free nodes
   std::vector<double> u_;    // current curve parameters of the free nodes
@@ -126,107 +173,132 @@ class Smoother {
   std::vector<std::uint8_t> untangled_;  // per node: Chebyshev targets tried this call (bounded)
 };
 
+bool Smoother::knows(int curve, const Vec3& p, double h) {
+  for (const auto& [c, k] : known_curves_)
+    if (c == curve) return k;
+  const bool k = knows_curve(*geo_, curve, p, h);
+  known_curves_.emplace_back(curve, k);
+  return k;
+}
+
 void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
-  std::unordered_map<std::uint32_t, int> slot_of;
-  std::vector<Quad> fan;
+  const QuadMesh& m = *m_;
+  thread_local std::vector<Quad> fan_quads;
+  std::vector<Quad>& fan = fan_quads;
+  slot_of_.clear();
+  quad_of_.clear();
   // Which listed nodes may move.
   for (Node v : listed) {
-    if (!v.is_valid() || v.idx() >= m_.node_capacity()) {
+    if (!v.is_valid() || v.idx() >= m.node_capacity()) {
       ++report.skipped;
       continue;
     }
-    if (slot_of.count(v.idx()) != 0) continue;
-    slot_of.emplace(v.idx(), -1);  // seen; -1 until it gets a slot
-    if (m_.is_deleted(v) || m_.is_isolated(v)) {
+    bool fresh = false;
+    int& slot = slot_of_.get(v.idx(), -1, &fresh);  // seen; -1 until it gets a slot
+    if (!fresh) continue;
+    if (m.is_deleted(v) || m.is_isolated(v)) {
       ++report.skipped;
       continue;
     }
-    if (m_.is_fixed(v)) {  // periodic nodes never move
+    if (m.is_fixed(v)) {  // periodic nodes never move
       ++report.skipped;
       continue;
     }
-    const NodeClass& c = m_.classification(v);
-    m_.quads_around(v, fan);
+    const NodeClass& c = m.classification(v);
+    m.quads_around(v, fan);
     bool movable = false;
     FreeNode f;
     f.v = v;
     f.cls = c;
-    f.closed = !m_.is_boundary(v);
+    f.closed = !m.is_boundary(v);
     if (c.dim == GeomDim::curve) {
       f.on_curve = true;
       if (geo_ != nullptr) {
         double h = 0;
-        for (Quad q : fan) h = std::max(h, std::sqrt(std::abs(m_.area(q))));
+        for (Quad q : fan) h = std::max(h, std::sqrt(std::abs(m.area(q))));
         // Only along straight curves: a node sliding along a curved one would cut a corner off
         // the boundary, and the mesh would lose area; along an embedded (interior) curve it loses
         // none, and slides on it when the geometry is exact.
         movable = h > 0 && (geo_->straight(c.entity) || (f.closed && geo_->exact())) &&
-                  knows_curve(*geo_, c.entity, m_.position(v), h);
+                  knows(c.entity, m.position(v), h);
       }
     } else if (c.dim == GeomDim::surface && f.closed && !fan.empty()) {
       // Planar surfaces only, and one surface around the node: it moves in that plane.
-      const int s = m_.surface(fan.front());
-      movable = m_.surface_info(s).planar;
-      for (Quad q : fan) movable = movable && m_.surface(q) == s;
-      f.origin = m_.position(v);
-      f.n = m_.normal(fan.front());
+      const int sf = m.surface(fan.front());
+      movable = m.surface_info(sf).planar;
+      for (Quad q : fan) movable = movable && m.surface(q) == sf;
+      f.origin = m.position(v);
+      f.n = m.normal(fan.front());
       plane_basis(f.n, f.t1, f.t2);
     }
     if (!movable) {
       ++report.skipped;
       continue;
     }
-    slot_of[v.idx()] = static_cast<int>(nodes_.size());
-    nodes_.push_back(std::move(f));
-    work_.push_back(m_.position(v));
+    slot = static_cast<int>(nodes_.size());
+    nodes_.push_back(f);
+    work_.push_back(m.position(v));
     u_.push_back(c.u);
   }
   report.nodes = nodes_.size();
 
   auto ref = [&](Node n) {
-    auto it = slot_of.find(n.idx());
-    return Ref{it == slot_of.end() ? -1 : it->second, n};
+    const int* sl = slot_of_.find(n.idx());
+    return Ref{sl == nullptr ? -1 : *sl, n};
   };
-  std::unordered_map<std::uint32_t, int> quad_of;
+  auto here = [](const auto& v) { return static_cast<std::uint32_t>(v.size()); };
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     FreeNode& f = nodes_[i];
-    m_.quads_around(f.v, fan);
+    m.quads_around(f.v, fan);
+    f.fan.b = here(fan_all_);
+    f.edge_neighbours.b = here(nb_all_);
+    f.ring.b = here(ring_all_);
+    f.wake.b = here(wake_all_);
     for (Quad q : fan) {
-      auto [it, fresh] = quad_of.emplace(q.idx(), static_cast<int>(quads_.size()));
+      bool fresh = false;
+      int& li = quad_of_.get(q.idx(), 0, &fresh);
       if (fresh) {
+        li = static_cast<int>(quads_.size());
         LocalQuad lq;
-        for (int k = 0; k < 4; ++k) lq.corner[static_cast<std::size_t>(k)] = ref(m_.corner(q, k));
-        lq.normal = m_.normal(q);
+        for (int k = 0; k < 4; ++k) lq.corner[static_cast<std::size_t>(k)] = ref(m.corner(q, k));
+        lq.normal = m.normal(q);
         quads_.push_back(lq);
       }
-      const LocalQuad& lq = quads_[static_cast<std::size_t>(it->second)];
+      const int qi = li;
+      const LocalQuad& lq = quads_[static_cast<std::size_t>(qi)];
       int k = 0;
       while (lq.corner[static_cast<std::size_t>(k)].node != f.v) ++k;
-      f.fan.push_back({it->second, k});
+      fan_all_.push_back({qi, k});
       const Ref a = lq.corner[static_cast<std::size_t>((k + 1) % 4)];
       const Ref c = lq.corner[static_cast<std::size_t>((k + 2) % 4)];
-      f.edge_neighbours.push_back(a);
+      nb_all_.push_back(a);
       if (f.closed) {
-        f.ring.push_back(a);
-        f.ring.push_back(c);
+        ring_all_.push_back(a);
+        ring_all_.push_back(c);
       }
       for (const Ref& r : lq.corner)
-        if (r.slot >= 0 && r.slot != static_cast<int>(i)) f.wake.push_back(r.slot);
+        if (r.slot >= 0 && r.slot != static_cast<int>(i)) wake_all_.push_back(r.slot);
     }
-    if (!f.closed && !f.fan.empty()) {
-      const FanEntry& last = f.fan.back();
-      f.edge_neighbours.push_back(quads_[static_cast<std::size_t>(last.quad)].corner[static_cast<std::size_t>((last.k + 3) % 4)]);
+    f.fan.e = here(fan_all_);
+    if (!f.closed && f.fan.e > f.fan.b) {
+      const FanEntry& last = fan_all_.back();
+      nb_all_.push_back(quads_[static_cast<std::size_t>(last.quad)].corner[static_cast<std::size_t>((last.k + 3) % 4)]);
     }
-    std::sort(f.wake.begin(), f.wake.end());
-    f.wake.erase(std::unique(f.wake.begin(), f.wake.end()), f.wake.end());
+    f.edge_neighbours.e = here(nb_all_);
+    f.ring.e = here(ring_all_);
+    std::sort(wake_all_.begin() + f.wake.b, wake_all_.end());
+    wake_all_.erase(std::unique(wake_all_.begin() + f.wake.b, wake_all_.end()), wake_all_.end());
+    f.wake.e = here(wake_all_);
+    f.curve_neighbours.b = here(cnb_all_);
     if (f.on_curve) {
-      for (const Ref& r : f.edge_neighbours) {
-        const NodeClass& c = m_.classification(r.node);
+      for (const Ref& r : edge_neighbours(f)) {
+        const NodeClass& c = m.classification(r.node);
         const bool same_curve = c.dim == GeomDim::curve && c.entity == f.cls.entity;
-        const bool end_point = c.dim == GeomDim::point && m_.curve_has_point(f.cls.entity, c.entity);
-        if (same_curve || end_point) f.curve_neighbours.push_back(r);
+        const bool end_point = c.dim == GeomDim::point && m.curve_has_point(f.cls.entity, c.entity);
+        if (same_curve || end_point) cnb_all_.push_back(r);
       }
     }
+    f.curve_neighbours.e = here(cnb_all_);
   }
 }
 
@@ -235,9 +307,9 @@ void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
 // returns a quality that is not better() than it: the search gets the same answer with fewer quads
 // measured.
 void Smoother::prepare(const FreeNode& f) {
-  terms_.resize(f.fan.size());
-  for (std::size_t i = 0; i < f.fan.size(); ++i) {
-    const FanEntry& e = f.fan[i];
+  terms_.resize(fan(f).size());
+  for (std::size_t i = 0; i < fan(f).size(); ++i) {
+    const FanEntry& e = fan(f)[i];
     const LocalQuad& lq = quads_[static_cast<std::size_t>(e.quad)];
     FanTerm& t = terms_[i];
     t.a = pos(lq.corner[static_cast<std::size_t>((e.k + 1) % 4)]);
@@ -276,7 +348,7 @@ FanQuality Smoother::evaluate(const FreeNode& f, const Vec3& x, const FanQuality
     sum += sj;
     if (rival != nullptr && (fq.min < rival->min || fq.inverted > rival->inverted)) return fq;
   }
-  fq.mean = f.fan.empty() ? 0.0 : sum / static_cast<double>(f.fan.size());
+  fq.mean = fan(f).empty() ? 0.0 : sum / static_cast<double>(fan(f).size());
   return fq;
 }
 
@@ -302,14 +374,14 @@ bool Smoother::constrain(const FreeNode& f, const Vec3& c, Vec3& x, double& u) c
 // isoparametric mean, the angle-based target (interior nodes) and the curve midpoint (curve nodes).
 void Smoother::raw_candidates(const FreeNode& f, const Vec3& p, std::vector<Vec3>& out) const {
   out.clear();
-  if (!f.edge_neighbours.empty()) {
+  if (!edge_neighbours(f).empty()) {
     Vec3 s = Vec3::Zero();
-    for (const Ref& r : f.edge_neighbours) s += pos(r);
-    out.push_back(s / static_cast<double>(f.edge_neighbours.size()));
+    for (const Ref& r : edge_neighbours(f)) s += pos(r);
+    out.push_back(s / static_cast<double>(edge_neighbours(f).size()));
   }
   Vec3 cw = Vec3::Zero(), iso = Vec3::Zero();
   double wsum = 0;
-  for (const FanEntry& e : f.fan) {
+  for (const FanEntry& e : fan(f)) {
     const LocalQuad& lq = quads_[static_cast<std::size_t>(e.quad)];
     std::array<Vec3, 4> q;
     for (int c = 0; c < 4; ++c) q[static_cast<std::size_t>(c)] = c == e.k ? p : pos(lq.corner[static_cast<std::size_t>(c)]);
@@ -321,26 +393,48 @@ void Smoother::raw_candidates(const FreeNode& f, const Vec3& p, std::vector<Vec3
     iso += q[(k + 1) % 4] + q[(k + 3) % 4] - q[(k + 2) % 4];
   }
   if (wsum > 0) out.push_back(cw / wsum);
-  if (!f.fan.empty()) out.push_back(iso / static_cast<double>(f.fan.size()));
-  if (f.closed && !f.on_curve && f.ring.size() >= 4) {
+  if (!fan(f).empty()) out.push_back(iso / static_cast<double>(fan(f).size()));
+  if (f.closed && !f.on_curve && ring(f).size() >= 4) {
     // Zhou and Shimada: rotate the node about each ring node onto the bisector of the ring's
-    // angle there, keeping its distance; average the rotated positions.
-    const std::size_t nr = f.ring.size();
+    // angle there, keeping its distance; average the rotated positions. The bisector of the
+    // angle counter-clockwise from `next` to `prev` (in the node's plane): the sum of the two
+    // unit directions when that angle is below a half turn, its opposite above, `next` itself
+    // when they point the same way, and `next` turned by a quarter at exactly a half turn.
+    const Slice<Ref> rg = ring(f);
+    const std::size_t nr = rg.size();
     Vec3 s = Vec3::Zero();
     for (std::size_t jr = 0; jr < nr; ++jr) {
-      const Vec3& nj = pos(f.ring[jr]);
-      const Vec3 prev = pos(f.ring[(jr + nr - 1) % nr]) - nj, next = pos(f.ring[(jr + 1) % nr]) - nj;
-      const double th_prev = std::atan2(prev.dot(f.t2), prev.dot(f.t1));
-      const double th_next = std::atan2(next.dot(f.t2), next.dot(f.t1));
-      double alpha = th_prev - th_next;  // the ring's inner angle, counter-clockwise from next to prev
-      if (alpha < 0) alpha += kTwoPi;
-      const double beta = th_next + 0.5 * alpha;
+      const Vec3& nj = pos(rg[jr]);
+      const Vec3 prev = pos(rg[(jr + nr - 1) % nr]) - nj, next = pos(rg[(jr + 1) % nr]) - nj;
+      const double px = prev.dot(f.t1), py = prev.dot(f.t2), nx = next.dot(f.t1), ny = next.dot(f.t2);
+      const double lp = std::sqrt(px * px + py * py), ln = std::sqrt(nx * nx + ny * ny);
+      double bx, by;
+      if (!(lp > 0) || !(ln > 0)) {
+        bx = 0;
+        by = 0;
+      } else {
+        const double ux = px / lp, uy = py / lp, vx = nx / ln, vy = ny / ln;
+        const double cross = vx * uy - vy * ux;  // > 0: prev lies within a half turn of next
+        double sx = ux + vx, sy = uy + vy;
+        const double ls = std::sqrt(sx * sx + sy * sy);
+        if (ls > 1e-12 && cross != 0) {
+          const double sign = cross > 0 ? 1.0 : -1.0;
+          bx = sign * sx / ls;
+          by = sign * sy / ls;
+        } else if (ls > 1e-12) {
+          bx = vx;  // the same direction (no angle): next itself
+          by = vy;
+        } else {
+          bx = -vy;  // a half turn: next turned by a quarter, counter-clockwise
+          by = vx;
+        }
+      }
       const double r = (p - nj).norm();
-      s += nj + r * (std::cos(beta) * f.t1 + std::sin(beta) * f.t2);
+      s += nj + r * (bx * f.t1 + by * f.t2);
     }
     out.push_back(s / static_cast<double>(nr));
   }
-  if (f.on_curve && f.curve_neighbours.size() == 2) out.push_back(0.5 * (pos(f.curve_neighbours[0]) + pos(f.curve_neighbours[1])));
+  if (f.on_curve && curve_neighbours(f).size() == 2) out.push_back(0.5 * (pos(curve_neighbours(f)[0]) + pos(curve_neighbours(f)[1])));
   // Half steps: where the full step would overshoot into a worse fan.
   const std::size_t full = out.size();
   for (std::size_t c = 0; c < full; ++c) out.push_back(p + 0.5 * (out[c] - p));
@@ -348,8 +442,8 @@ void Smoother::raw_candidates(const FreeNode& f, const Vec3& p, std::vector<Vec3
 
 double Smoother::local_size(const FreeNode& f, const Vec3& p) const {
   double s = 0;
-  for (const Ref& r : f.edge_neighbours) s += (pos(r) - p).norm();
-  return f.edge_neighbours.empty() ? 0.0 : s / static_cast<double>(f.edge_neighbours.size());
+  for (const Ref& r : edge_neighbours(f)) s += (pos(r) - p).norm();
+  return edge_neighbours(f).empty() ? 0.0 : s / static_cast<double>(edge_neighbours(f).size());
 }
 
 // For a node inside a surface, every corner of its fan that depends on it has a signed area that
@@ -365,7 +459,7 @@ bool Smoother::chebyshev_centre(const FreeNode& f, const Vec3& p, double h, Vec3
     double gx, gy, c;  // gx*x + gy*y + c >= depth, (gx, gy) unit, in plane coordinates about p
   };
   std::vector<HalfPlane> hp;
-  hp.reserve(3 * f.fan.size() + 4);
+  hp.reserve(3 * fan(f).size() + 4);
   const Vec3& n = f.n;
   auto add = [&](const Vec3& g, double c) {
     const double gx = g.dot(f.t1), gy = g.dot(f.t2), len = std::hypot(gx, gy);
@@ -373,7 +467,7 @@ bool Smoother::chebyshev_centre(const FreeNode& f, const Vec3& p, double h, Vec3
     hp.push_back({gx / len, gy / len, c / len});
   };
   double reach = h;
-  for (const FanEntry& e : f.fan) {
+  for (const FanEntry& e : fan(f)) {
     const LocalQuad& lq = quads_[static_cast<std::size_t>(e.quad)];
     const std::size_t k = static_cast<std::size_t>(e.k);
     const Vec3 a = pos(lq.corner[(k + 1) % 4]) - p, c = pos(lq.corner[(k + 2) % 4]) - p,
@@ -444,7 +538,7 @@ bool Smoother::visit(std::size_t i) {
       bq = q;
     }
   }
-  if (opt_.untangle && bq.inverted > 0) {
+  if (opt_->untangle && bq.inverted > 0) {
     // Still tangled: targets made for untangling. Inside a surface, the Chebyshev centre of the
     // valid region, and part way to it (when the region is empty, or neighbours are tangled too,
     // the full step can be refused where a shorter one is not). On a curve, positions spread
@@ -453,13 +547,13 @@ bool Smoother::visit(std::size_t i) {
     Vec3 c;
     // The Chebyshev centre costs O(valence^4): tried at most twice a call for each node, and only
     // where the fan is not larger than kChebyshevFan quads, so a node's cost stays bounded.
-    if (!f.on_curve && f.fan.size() <= kChebyshevFan && untangled_[i] < 2 && chebyshev_centre(f, p, h, c)) {
+    if (!f.on_curve && fan(f).size() <= kChebyshevFan && untangled_[i] < 2 && chebyshev_centre(f, p, h, c)) {
       ++untangled_[i];
       raw.push_back(c);
       raw.push_back(p + 0.5 * (c - p));
       raw.push_back(p + 0.25 * (c - p));
-    } else if (f.on_curve && f.curve_neighbours.size() == 2) {
-      const Vec3 a = pos(f.curve_neighbours[0]), b = pos(f.curve_neighbours[1]);
+    } else if (f.on_curve && curve_neighbours(f).size() == 2) {
+      const Vec3 a = pos(curve_neighbours(f)[0]), b = pos(curve_neighbours(f)[1]);
       for (int t = 1; t < 8; ++t) raw.push_back(a + (t / 8.0) * (b - a));
     }
     for (const Vec3& t : raw) {
@@ -474,7 +568,7 @@ bool Smoother::visit(std::size_t i) {
       }
     }
   }
-  if (!better(bq, q0) || !((bx - p).norm() > opt_.tolerance * h)) return false;
+  if (!better(bq, q0) || !((bx - p).norm() > opt_->tolerance * h)) return false;
   work_[i] = bx;
   u_[i] = bu;
   return true;
@@ -483,7 +577,7 @@ bool Smoother::visit(std::size_t i) {
 void Smoother::run(SmoothReport& report) {
   std::vector<std::uint8_t> active(nodes_.size(), 1);
   untangled_.assign(nodes_.size(), 0);
-  for (int sweep = 0; sweep < opt_.iterations; ++sweep) {
+  for (int sweep = 0; sweep < opt_->iterations; ++sweep) {
     ++report.sweeps;
     bool moved = false;
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
@@ -493,7 +587,7 @@ void Smoother::run(SmoothReport& report) {
       moved = true;
       ++report.moves;
       active[i] = 1;
-      for (int w : nodes_[i].wake) active[static_cast<std::size_t>(w)] = 1;
+      for (int w : wake(nodes_[i])) active[static_cast<std::size_t>(w)] = 1;
     }
     if (!moved) break;
   }
@@ -504,7 +598,7 @@ void Smoother::stats(bool after, double& min, std::size_t& inverted) const {
   inverted = 0;
   for (const LocalQuad& lq : quads_) {
     std::array<Vec3, 4> p;
-    for (std::size_t c = 0; c < 4; ++c) p[c] = after ? pos(lq.corner[c]) : m_.position(lq.corner[c].node);
+    for (std::size_t c = 0; c < 4; ++c) p[c] = after ? pos(lq.corner[c]) : m_->position(lq.corner[c].node);
     const double sj = scaled_jacobian(p, lq.normal);
     min = std::min(min, sj);
     inverted += sj <= 0.0;
@@ -513,18 +607,18 @@ void Smoother::stats(bool after, double& min, std::size_t& inverted) const {
 
 void Smoother::write(Journal& j, SmoothReport& report) const {
   bool any = false;
-  for (std::size_t i = 0; i < nodes_.size(); ++i) any = any || work_[i] != m_.position(nodes_[i].v);
+  for (std::size_t i = 0; i < nodes_.size(); ++i) any = any || work_[i] != m_->position(nodes_[i].v);
   if (!any) return;
   Transaction tx(j);
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const FreeNode& f = nodes_[i];
-    if (work_[i] == m_.position(f.v)) continue;
+    if (work_[i] == m_->position(f.v)) continue;
     j.move_node(f.v, work_[i]);
     if (f.on_curve) {
       // The parameter follows the node: the model's own one, or none (NaN) along a polyline.
       NodeClass c = f.cls;
       c.u = u_[i];
-      if (c != m_.classification(f.v)) j.set_class(f.v, c);
+      if (c != m_->classification(f.v)) j.set_class(f.v, c);
     }
   }
   // Moves change no connectivity; positivity is the caller's decision (see the header), and
@@ -545,7 +639,8 @@ void Smoother::write(Journal& j, SmoothReport& report) const {
 SmoothReport smooth_nodes(Journal& j, const std::vector<Node>& free_nodes, const Geometry* geometry,
                           const SmoothOptions& options) {
   SmoothReport report;
-  Smoother s(j.mesh(), geometry, options);
+  thread_local Smoother s;
+  s.reset(j.mesh(), geometry, options);
   s.setup(free_nodes, report);
   s.stats(false, report.min_before, report.inverted_before);
   s.run(report);
