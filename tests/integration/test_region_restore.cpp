@@ -101,12 +101,15 @@ TEST(RestoreRegion, AroundTheHoleBringsBackEveryOriginalQuadAndKeepsTheFarEnd) {
 TEST(RestoreRegion, ASizeFieldRestoresWhereItNowWantsTheFineSize) {
   // Coarsened where a field wanted twice the size (left of x = 4 and right of x = 12); then a
   // field that wants the fine size left of x = 12 again restores the left part and nothing else.
+  // The fine size is the quads' own (0.25 to 0.38 for lc = 0.38): a field of 0.38 would still
+  // call the smallest of them too fine (0.38 >= 1.5 x 0.25), and a smoothing move among them
+  // would rightly stay.
   const std::string in = meshed("far-field.geo", 2.0);
   const std::string dir = scratch_dir("region-size");
   const double h = 0.38;
   ok(run_cli({"coarsen", in, "-o", dir + "/c.msh", "--size-field", fmt::format("{0}+{0}*(Step(4-x)+Step(x-12))", h), "--log",
               dir + "/c.qlog", "-q"}));
-  ok(run_cli({"restore", dir + "/c.msh", "--log", dir + "/c.qlog", "--size-field", fmt::format("{0}+{0}*Step(x-12)", h), "-o",
+  ok(run_cli({"restore", dir + "/c.msh", "--log", dir + "/c.qlog", "--size-field", fmt::format("0.3+{}*Step(x-12)", 2 * h - 0.3), "-o",
               dir + "/p.msh", "--log-out", dir + "/p.qlog", "-q"}));
   const auto original = quads_of(in), coarse = quads_of(dir + "/c.msh"), partly = quads_of(dir + "/p.msh");
   std::size_t left = 0;

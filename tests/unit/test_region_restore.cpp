@@ -157,9 +157,9 @@ TEST(RegionRestore, BringsBackTheRegionAndLeavesTheFarEndAsCoarsened) {
 }
 
 TEST(RegionRestore, AnySetOfGroupsUndoesToAValidMeshAndTheRestLogFinishes) {
-  MshDocument doc = document_from(test::make_grid(16, 12).mesh);
+  MshDocument doc = document_from(test::make_grid(32, 12).mesh);
   const std::string original = format_document(doc);
-  const CoarseRun run = coarsen_run(doc, "box:1,1,15,11", 0.6, 3);
+  const CoarseRun run = coarsen_run(doc, "box:1,1,31,11", 0.6, 3);
   const MshDocument coarse = reread(run.written);
   ASSERT_GE(group_count(run.log), 4u);
   std::mt19937 rng(17);

@@ -679,6 +679,10 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       }
       c.pull.floor = floor;
     }
+    // A cluster of many lassos (chains of touching lassos can span a whole part) is pulled lasso by
+    // lasso: each is an edit group of its own, so that a region restore undoes a neighbourhood and
+    // not the whole part. Pulled together they would remove a little more (2% on a frontal plate).
+    for (Cluster& c : out) c.pull.one_by_one = c.pull.lassos.size() >= 16;
     return out;
   };
   std::vector<Cluster> clusters = make_clusters(chosen);

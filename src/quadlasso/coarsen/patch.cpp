@@ -245,6 +245,11 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
     };
     std::vector<std::size_t> all(pull.lassos.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    if (pull.one_by_one) {
+      for (std::size_t i : all)
+        if (!attempt({i})) ++res.refused_lassos;
+      continue;
+    }
     if (attempt(all)) continue;
     if (all.size() == 1 || !pull.singly_if_refused) {
       res.refused_lassos += all.size();

@@ -30,6 +30,9 @@ struct PatchPull {
   double floor = 0.3;                  //!< least scaled Jacobian the pull may leave
   //! When the joint pull is refused, try the lassos one by one (each against the same floor).
   bool singly_if_refused = true;
+  //! Pull the lassos one by one (each against the floor, after the ones before it) without
+  //! trying them together: each accepted lasso is a delta, and an edit group, of its own.
+  bool one_by_one = false;
 };
 
 struct PatchOptions {

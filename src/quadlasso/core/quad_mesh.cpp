@@ -648,6 +648,10 @@ void QuadMesh::extract(const std::vector<Quad>& quads, const std::vector<Line>& 
     c.node_tag_.push_back(node_tag_[v.idx()]);
     c.node_class_.push_back(node_class_[v.idx()]);
   }
+  if (has_fixed_nodes()) {  // periodic nodes stay fixed in the copy
+    c.node_fixed_.assign(out.node.size(), 0);
+    for (std::uint32_t i = 0; i < out.node.size(); ++i) c.node_fixed_[i] = is_fixed(out.node[i]) ? 1 : 0;
+  }
   c.node_he_.assign(out.node.size(), HalfEdge());
   c.node_deleted_.assign(out.node.size(), 0);
   c.corner_.resize(quads.size() * 4);
