@@ -20,6 +20,7 @@ add_executable(quadlasso_unit_tests
   unit/test_qlog.cpp
   unit/test_region_restore.cpp
   unit/test_fields.cpp
+  unit/test_engine.cpp
 )
 target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_unit_tests PRIVATE quadlasso GTest::gtest_main)

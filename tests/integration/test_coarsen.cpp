@@ -124,6 +124,47 @@ TEST(LassoMethod, SameInputAndOptionsGiveTheSameBytes) {
   EXPECT_EQ(read_text(dir + "/a.msh"), read_text(dir + "/b.msh"));
 }
 
+TEST(LassoMethod, OneTwoAndThreeThreadsGiveTheSameBytesAndTheSameLog) {
+  // Patches are worked on in parallel and written in a fixed order: the mesh, the log and the
+  // report's figures do not depend on the number of threads. Two models: a size field over the
+  // plate with two holes (many parts, many patches) and the far field with exact geometry.
+  struct Case {
+    std::string model;
+    std::vector<std::string> args;
+  };
+  const std::vector<Case> cases = {
+      {"plate-holes.geo", {"--size-field", "0.06*(1+Step(x-2))"}},
+      {"far-field.geo", {"--size-field", "0.19+0.19*Step(Sqrt((x-6)^2+(y-5)^2)-3)", "--geo", model("far-field.geo")}}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.model);
+    const std::string in = meshed(c.model);
+    const std::string dir = scratch_dir("threads");
+    nlohmann::json first;
+    for (int threads : {1, 2, 3}) {
+      const std::string t = std::to_string(threads);
+      std::vector<std::string> args = {"coarsen", in, "-o", dir + "/" + t + ".msh", "--log", dir + "/" + t + ".qlog",
+                                       "--report", dir + "/" + t + ".json", "--threads", t, "-q"};
+      args.insert(args.end(), c.args.begin(), c.args.end());
+      const RunResult r = run_cli(args);
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      nlohmann::json rep = read_json(dir + "/" + t + ".json");
+      if (threads == 1) {
+        first = rep;
+        EXPECT_GT(rep["removed"].get<std::size_t>(), 0u);
+        continue;
+      }
+      EXPECT_EQ(read_text(dir + "/" + t + ".msh"), read_text(dir + "/1.msh")) << threads << " threads";
+      EXPECT_EQ(read_text(dir + "/" + t + ".qlog"), read_text(dir + "/1.qlog")) << threads << " threads";
+      EXPECT_EQ(rep["removed"], first["removed"]);
+      EXPECT_EQ(rep["parts"], first["parts"]);
+      ASSERT_EQ(rep["passes"].size(), first["passes"].size());
+      for (std::size_t p = 0; p < rep["passes"].size(); ++p)
+        for (const char* key : {"candidates", "chosen", "pulled", "refused", "repaired", "removed"})
+          EXPECT_EQ(rep["passes"][p][key], first["passes"][p][key]) << key << " of pass " << p + 1;
+    }
+  }
+}
+
 TEST(LassoMethod, RegionAcrossTwoSurfacesOfOppositeOrientation) {
   coarsen_and_check("l-bracket.geo", "box:0,0,1.6,1.6", "lasso", 1e-9);
 }

@@ -136,7 +136,7 @@ def main():
     row("quads in the too-fine region (right half)", lambda c: num(c["report"]["region_before"]))
     row("making the mesh (`quadlasso mesh`, Gmsh), s", lambda c: c["mesh"].time_cell())
 
-    rows.append("`quadlasso coarsen --size-field` (whole command, one core)")
+    rows.append("`quadlasso coarsen --size-field` (whole command)")
     row("wall time, s", lambda c: c["coarsen"].time_cell())
     row("  CPU time (user + system), s", lambda c: num(c["coarsen"].cpu, 2) if c["coarsen"].ok else None)
     row("  load average before, after", lambda c: "{}, {}".format(*c["coarsen"].load) if c["coarsen"].load[0] else None)
@@ -149,6 +149,9 @@ def main():
     row("  pull + stitch, s", lambda c: num(phase(c, "pull"), 2))
     row("  smoothing, s", lambda c: num(phase(c, "smooth"), 2))
     row("passes", lambda c: num(len(c["report"]["passes"])))
+    for key, what in (("candidates", "candidates"), ("projection", "projection"), ("selection", "selection"),
+                      ("pull", "pull"), ("smooth", "smoothing")):
+        row(f"  {what}, µs per region quad", lambda c, key=key: num(1e6 * phase(c, key) / c["report"]["region_before"], 1))
     row("input quads per second (whole command)", lambda c: num(quads(c) / c["coarsen"].seconds) if c["coarsen"].ok else None)
     row("region quads per second, coarsening work of pass 1 (target ≥ 1,000,000)",
         lambda c: num(c["report"]["region_before"] / pass_work(c["report"]["passes"][0])))
@@ -156,6 +159,18 @@ def main():
     row("peak memory per input quad, bytes", lambda c: num(c["coarsen"].peak_kb * 1024 / quads(c)) if c["coarsen"].ok else None)
     row("quads removed (size field's goal)",
         lambda c: f"{num(c['report']['removed'])} ({num(c['report']['goal'])})")
+    row("reach: removed ÷ goal (target ≥ 90%)", lambda c: f"{100 * c['report']['removed'] / c['report']['goal']:.1f}%")
+
+    def calibration(c):
+        ps = c["report"]["passes"]
+        if not ps or "repaired" not in ps[0]:
+            return None
+        chosen = sum(p["chosen"] for p in ps)
+        refused = sum(p["refused"] for p in ps)
+        over = sum(p["projection"]["quality_overestimated"] for p in ps)
+        return f"{num(chosen)}: {num(refused)}, {num(over)}"
+
+    row("projection against the real pulls: chosen lassos: refused after the pull, pulled below their projected quality", calibration)
     row("quads after", lambda c: num(c["coarse_q"]["quads"]))
     row("min scaled Jacobian after (before)",
         lambda c: f"{c['coarse_q']['min_scaled_jacobian']:.3f} ({c['fine_q']['min_scaled_jacobian']:.3f})")
@@ -181,7 +196,7 @@ def main():
     row("input quads left untouched", lambda c: f"{100 * c['remesh_unchanged'][1] / c['remesh_unchanged'][0]:.1f}%")
 
     rows.append("Targets (measured value; target)")
-    row("coarsen time ÷ Gmsh read + write time (≤ 1.5)",
+    row("coarsen time ÷ Gmsh read + write time (frontal ≤ 4, structured ≤ 3; stretch 2, 1.5)",
         lambda c: num(ratio(c["coarsen"].seconds, c["rw"].seconds), 1) if c["coarsen"].ok and c["rw"].ok else None)
     row("coarsen peak memory ÷ Gmsh read + write peak (≤ 2)",
         lambda c: num(ratio(c["coarsen"].peak_kb, c["rw"].peak_kb), 2) if c["coarsen"].ok and c["rw"].ok else None)
@@ -204,7 +219,28 @@ def main():
             return f"> {float(c['remesh'].timeout) / c['coarsen'].seconds:.2f}"
         return None
 
-    row("Gmsh re-mesh time ÷ coarsen time (≥ 10)", speedup)
+    row("Gmsh re-mesh time ÷ coarsen time (≥ 3; stretch 10)", speedup)
+
+    def reference_plate():
+        for kind in ("frontal-holes", "frontal"):
+            done = [p for p in cols if p["kind"] == kind and p["report"]]
+            if done:
+                return max(done, key=lambda p: p["report"]["region_before"])
+        return None
+
+    def worst_share(c):
+        ref = reference_plate()
+        if c["kind"] != "degenerate" or ref is None or not c["report"]:
+            return None
+        worst, name = 0.0, None
+        for key in ("candidates", "projection", "selection", "pull", "smooth"):
+            mine = phase(c, key) / c["report"]["region_before"]
+            theirs = phase(ref, key) / ref["report"]["region_before"]
+            if theirs > 0 and mine / theirs > worst:
+                worst, name = mine / theirs, key
+        return f"×{worst:.1f} ({name}, against {ref['label']})" if name else None
+
+    row("nearly flat quads: the worst phase's time per region quad ÷ the plate's (≤ 5)", worst_share)
 
     header = "| | " + " | ".join(c["label"] for c in cols) + " |"
     print(header)

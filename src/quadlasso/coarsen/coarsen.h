@@ -43,6 +43,10 @@ inline SelectionOptions small_selection_budget() {
   // Measured on geo/far-field.geo's far field (2821 feasible candidates in one component): the
   // same set at 5e5 as at 2e6 and at 20'000 nodes, in 0.35 s instead of 0.8 s and 6.1 s.
   s.max_work = 500'000;
+  // Measured on a 1,491-quad plate with a 1-degree spike (866 candidates, dense conflicts): the
+  // same sets at 300 per candidate as at 5e5 in all, in a fifth of the time; the paper's paved
+  // disk (127 candidates) needs about 300 per candidate for its 63 of 113 quads (100 gives 58).
+  s.max_work_per_candidate = 300;
   return s;
 }
 

@@ -965,7 +965,15 @@ Selection describe(const SelectionProblem& p, std::vector<int> chosen, Weight lo
 Selection select_lassos(const SelectionProblem& problem, const SelectionOptions& options) {
   check_conflicts(problem);
   const Limits lim = limits_of(problem);
-  Solver solver(build_graph(problem, lim.upper), options.max_nodes, options.max_work);
+  std::size_t max_work = options.max_work;
+  if (options.max_work_per_candidate != std::numeric_limits<std::size_t>::max()) {
+    const std::size_t n = problem.candidates.size();
+    const std::size_t scaled =
+        n > 0 && options.max_work_per_candidate > std::numeric_limits<std::size_t>::max() / n ? std::numeric_limits<std::size_t>::max()
+                                                                                              : options.max_work_per_candidate * n;
+    max_work = std::min(max_work, std::max(options.min_work, scaled));
+  }
+  Solver solver(build_graph(problem, lim.upper), options.max_nodes, max_work);
   const Graph& g = solver.graph();
 
   // The distinct qualities, ascending: the thresholds tau to search over.

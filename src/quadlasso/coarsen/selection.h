@@ -49,6 +49,11 @@ struct SelectionOptions {
   //! lassos it looks at (what remains of its part of the conflict graph), which is what a node
   //! costs. Bounds the time on large dense problems, where one node may look at thousands.
   std::size_t max_work = std::numeric_limits<std::size_t>::max();
+  //! And at most this much work per candidate (but at least `min_work`): a small problem gets a
+  //! budget of its size, so that the time per candidate stays bounded on small hard problems
+  //! (meshes of nearly flat quads make a few hundred candidates with dense conflicts).
+  std::size_t max_work_per_candidate = std::numeric_limits<std::size_t>::max();
+  std::size_t min_work = 5'000;
 };
 
 struct Selection {

@@ -1,0 +1,264 @@
+// The pass engine's building blocks: stamped sets and maps (core/scratch.h), parallel_for
+// (core/parallel.h), copies of part of a mesh (QuadMesh::extract), and pulls worked on in such a
+// copy and written back (coarsen/patch.h), against the same pull made on the whole mesh.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <map>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+#include "quadlasso/coarsen/corner_ops.h"
+#include "quadlasso/coarsen/lasso.h"
+#include "quadlasso/coarsen/patch.h"
+#include "quadlasso/coarsen/pull.h"
+#include "quadlasso/core/parallel.h"
+#include "quadlasso/core/scratch.h"
+#include "quadlasso/core/validity.h"
+#include "quadlasso/history/journal.h"
+#include "unit/mesh_builders.h"
+
+using namespace quadlasso;
+
+namespace {
+
+TEST(StampSet, InsertsFindsErasesAndForgetsEverythingOnClear) {
+  StampSet s;
+  EXPECT_FALSE(s.contains(5));
+  EXPECT_TRUE(s.insert(5));
+  EXPECT_FALSE(s.insert(5));
+  EXPECT_TRUE(s.insert(1000));  // grows
+  EXPECT_TRUE(s.contains(5));
+  EXPECT_TRUE(s.contains(1000));
+  EXPECT_FALSE(s.contains(6));
+  s.erase(5);
+  EXPECT_FALSE(s.contains(5));
+  EXPECT_TRUE(s.insert(5));
+  s.clear();
+  EXPECT_FALSE(s.contains(5));
+  EXPECT_FALSE(s.contains(1000));
+  EXPECT_TRUE(s.insert(1000));
+}
+
+TEST(StampSet, AgreesWithAStdSetOverManyRandomRounds) {
+  StampSet s;
+  std::mt19937 rng(3);
+  for (int round = 0; round < 200; ++round) {
+    std::set<std::uint32_t> ref;
+    s.clear();
+    for (int k = 0; k < 300; ++k) {
+      const std::uint32_t i = rng() % 2000;
+      if (rng() % 4 == 0) {
+        ref.erase(i);
+        s.erase(i);
+      } else {
+        EXPECT_EQ(s.insert(i), ref.insert(i).second);
+      }
+    }
+    for (std::uint32_t i = 0; i < 2000; ++i) ASSERT_EQ(s.contains(i), ref.count(i) == 1) << i;
+  }
+}
+
+TEST(StampMap, GetMakesTheInitialValueOnceAndClearForgetsIt) {
+  StampMap<int> m;
+  bool fresh = false;
+  EXPECT_EQ(m.find(3), nullptr);
+  m.get(3, 7, &fresh) += 1;
+  EXPECT_TRUE(fresh);
+  EXPECT_EQ(m.get(3, 100, &fresh), 8);
+  EXPECT_FALSE(fresh);
+  m.set(40, -2);
+  ASSERT_NE(m.find(40), nullptr);
+  EXPECT_EQ(*m.find(40), -2);
+  m.clear();
+  EXPECT_EQ(m.find(3), nullptr);
+  EXPECT_EQ(m.find(40), nullptr);
+  EXPECT_EQ(m.get(3, 9, &fresh), 9);
+  EXPECT_TRUE(fresh);
+}
+
+TEST(EdgeTable, AgreesWithAStdMapForBatchesOfEverySize) {
+  EdgeTable t;
+  std::mt19937_64 rng(11);
+  for (std::size_t n : {1u, 5u, 40u, 1000u, 3u, 200u, 7u}) {
+    t.reset(n);
+    std::map<std::uint64_t, std::uint32_t> ref;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint64_t key = (rng() % 64) << 32 | (rng() % 64);  // collisions on purpose
+      const std::uint32_t v = static_cast<std::uint32_t>(k);
+      EXPECT_EQ(t.insert(key, v), ref.emplace(key, v).second);
+    }
+    for (std::uint64_t a = 0; a < 64; ++a)
+      for (std::uint64_t b = 0; b < 64; ++b) {
+        const std::uint64_t key = a << 32 | b;
+        const std::uint32_t* got = t.find(key);
+        auto it = ref.find(key);
+        ASSERT_EQ(got != nullptr, it != ref.end());
+        if (got) EXPECT_EQ(*got, it->second);
+      }
+  }
+}
+
+TEST(ParallelFor, CallsEveryIndexOnceForAnyNumberOfThreads) {
+  for (int threads : {1, 2, 3, 8}) {
+    for (std::size_t n : {0u, 1u, 2u, 17u, 1000u}) {
+      std::vector<std::atomic<int>> calls(n);
+      parallel_for(n, threads, [&](std::size_t i) { calls[i].fetch_add(1); });
+      for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(calls[i].load(), 1) << "threads " << threads << " n " << n << " i " << i;
+    }
+  }
+}
+
+TEST(ParallelFor, RethrowsTheExceptionOfTheLowestIndexThatThrew) {
+  std::atomic<int> done{0};
+  try {
+    parallel_for(100, 2, [&](std::size_t i) {
+      if (i == 70 || i == 30) throw std::runtime_error("at " + std::to_string(i));
+      done.fetch_add(1);
+    });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "at 30");
+  }
+  EXPECT_LE(done.load(), 98);  // the indices not started when it threw are skipped
+}
+
+std::vector<Quad> block(const test::Grid& g, int i0, int j0, int i1, int j1) {
+  std::vector<Quad> q;
+  for (int j = j0; j < j1; ++j)
+    for (int i = i0; i < i1; ++i) q.push_back(Quad(static_cast<std::uint32_t>(j * g.nx + i)));
+  std::sort(q.begin(), q.end());
+  return q;
+}
+
+TEST(SubMesh, IsACopyOfThePartWithItsRimFrozenAndItsFixedNodesFixed) {
+  test::Grid g = test::make_grid(6, 6);
+  g.mesh.set_fixed(g.node(3, 3));
+  g.mesh.set_fixed(g.node(0, 0));  // outside the copy
+  SubMesh sub;
+  g.mesh.extract(block(g, 2, 2, 4, 4), {}, sub);
+  const QuadMesh& c = sub.mesh;
+  ASSERT_EQ(sub.quad.size(), 4u);
+  ASSERT_EQ(sub.node.size(), 9u);
+  EXPECT_TRUE(std::is_sorted(sub.node.begin(), sub.node.end()));
+  for (std::uint32_t i = 0; i < sub.node.size(); ++i) {
+    const Node v(i), s = sub.node[i];
+    EXPECT_EQ(c.position(v), g.mesh.position(s));
+    EXPECT_EQ(c.tag(v), g.mesh.tag(s));
+    EXPECT_EQ(c.is_fixed(v), s == g.node(3, 3));
+    EXPECT_EQ(sub.frozen[i] != 0, s != g.node(3, 3)) << "only the centre has all its quads in the copy";
+  }
+  for (std::uint32_t i = 0; i < sub.quad.size(); ++i)
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(sub.node[c.corner(Quad(i), k).idx()], g.mesh.corner(sub.quad[i], k));
+  // Inside edges are linked, edges to quads outside are boundary edges of the copy.
+  std::size_t linked = 0, open = 0;
+  for (std::uint32_t i = 0; i < 4; ++i)
+    for (int k = 0; k < 4; ++k) (c.twin(HalfEdge(i * 4 + static_cast<std::uint32_t>(k))).is_valid() ? linked : open) += 1;
+  EXPECT_EQ(linked, 8u);
+  EXPECT_EQ(open, 8u);
+  EXPECT_TRUE(check_validity(c).ok());
+}
+
+// Each live quad as its corner positions, starting at the smallest: compares two meshes whatever
+// their numbering.
+std::multiset<std::array<double, 8>> shape(const QuadMesh& m) {
+  std::multiset<std::array<double, 8>> out;
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (m.is_deleted(q)) continue;
+    int first = 0;
+    for (int k = 1; k < 4; ++k) {
+      const Vec3 a = m.position(m.corner(q, k)), b = m.position(m.corner(q, first));
+      if (std::make_pair(a.x(), a.y()) < std::make_pair(b.x(), b.y())) first = k;
+    }
+    std::array<double, 8> s{};
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 p = m.position(m.corner(q, (first + k) % 4));
+      s[static_cast<std::size_t>(2 * k)] = p.x();
+      s[static_cast<std::size_t>(2 * k + 1)] = p.y();
+    }
+    out.insert(s);
+  }
+  return out;
+}
+
+// A concentric lasso of a 20 x 20 grid's middle block, with the grid jittered so that smoothing
+// has work to do.
+struct PatchCase {
+  test::Grid g = test::make_grid(20, 20);
+  Lasso lasso;
+  PatchCase() {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> d(-0.15, 0.15);
+    for (int j = 1; j < 20; ++j)
+      for (int i = 1; i < 20; ++i) {
+        const Node v = g.node(i, j);
+        g.mesh.raw_set_position(v, g.mesh.position(v) + Vec3(d(rng), d(rng), 0));
+      }
+    std::vector<std::uint8_t> region(g.mesh.quad_capacity(), 0);
+    for (Quad q : block(g, 7, 7, 13, 13)) region[q.idx()] = 1;
+    CandidateOptions co;
+    co.small_rings = false;
+    for (Lasso& l : candidate_lassos(g.mesh, region, co))
+      if (l.closed && l.size() == 20) lasso = l;  // the outer ring of the 6 x 6 block
+  }
+};
+
+TEST(Patch, APullWorkedOnInACopyAndWrittenBackIsThePullMadeOnTheWholeMesh) {
+  PatchCase direct, patched;
+  ASSERT_EQ(direct.lasso.size(), 20u);
+  PullOptions po;
+  po.smooth_rings = 2;
+
+  Journal jd(direct.g.mesh);
+  LassoPlan plan;
+  plan.lasso = to_rungs(direct.g.mesh, direct.lasso);
+  const PullOutcome out = pull_lassos(jd, {&plan}, nullptr, po);
+  ASSERT_TRUE(out.ok) << out.why;
+
+  Journal jp(patched.g.mesh);
+  jp.build_line_index();
+  const QuadMesh before = patched.g.mesh;
+  PatchOptions opt;
+  opt.pull = po;
+  PatchPull pull;
+  pull.lassos = {&patched.lasso};
+  pull.plan_ops = {0};
+  pull.floor = 0;
+  const std::vector<Quad> quads = patch_quads(patched.g.mesh, patched.lasso.quads, opt.radius);
+  EXPECT_LT(quads.size(), patched.g.mesh.n_quads());
+  const PatchResult res = work_patch(jp, quads, {pull}, opt);
+  EXPECT_EQ(shape(patched.g.mesh), shape(before)) << "working on a patch reads the mesh only";
+  ASSERT_EQ(res.deltas.size(), 1u);
+  EXPECT_EQ(res.deltas[0].removed, out.removed);
+  PatchMap map;
+  ASSERT_TRUE(apply_patch_delta(jp, res, res.deltas[0], map));
+
+  EXPECT_EQ(patched.g.mesh.n_quads(), direct.g.mesh.n_quads());
+  EXPECT_EQ(shape(patched.g.mesh), shape(direct.g.mesh));
+  EXPECT_TRUE(check_validity(patched.g.mesh).ok());
+  // Written through the journal: undone, the mesh is the original again.
+  jp.undo_to(0);
+  EXPECT_EQ(shape(patched.g.mesh), shape(before));
+}
+
+TEST(Patch, APullLeavingLessThanItsFloorIsRefusedAndNothingIsWritten) {
+  PatchCase c;
+  Journal j(c.g.mesh);
+  j.build_line_index();
+  PatchOptions opt;
+  opt.pull.smooth_rings = 2;
+  PatchPull pull;
+  pull.lassos = {&c.lasso};
+  pull.plan_ops = {0};
+  pull.floor = 1.01;  // no quad is better than a square
+  const PatchResult res = work_patch(j, patch_quads(c.g.mesh, c.lasso.quads, opt.radius), {pull}, opt);
+  EXPECT_TRUE(res.deltas.empty());
+  EXPECT_EQ(res.refused_lassos, 1u);
+  EXPECT_EQ(res.accepted[0], 0);
+}
+
+}  // namespace
