@@ -187,39 +187,44 @@ std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vect
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   for (std::size_t i = 0; i < cands.size(); ++i)
     for (std::uint32_t v : cands[i]->nodes) at[fill[row_of.get(v, 0)]++] = static_cast<int>(i);
-  // The touching pairs (a, b), a < b, in increasing order: the candidates after a in each of its
-  // nodes' rows, each once (stamped), sorted. Each pair is checked as it comes.
+  // The touching pairs, each checked once from the larger candidate of the two (compatibility is
+  // symmetric, and costs the size of the one walked: a lattice of thousands of rings touches
+  // every small ring near it), then sorted (a, b), a < b.
+  auto bigger = [&](std::size_t a, std::size_t b) {
+    const std::size_t sa_n = cands[a]->edges.size(), sb_n = cands[b]->edges.size();
+    return sa_n != sb_n ? sa_n > sb_n : a < b;
+  };
   std::vector<std::pair<int, int>> conflicts;
-  std::vector<int> stamp(cands.size(), -1), later;
+  std::vector<int> stamp(cands.size(), -1), touching;
   thread_local Stamped sa;
   for (std::size_t a = 0; a < cands.size(); ++a) {
-    later.clear();
+    touching.clear();
     for (std::uint32_t v : cands[a]->nodes) {
       const std::uint32_t r = row_of.get(v, 0);
-      const int* first = at.data() + start[r];
-      const int* last = at.data() + start[r + 1];
-      for (const int* y = std::upper_bound(first, last, static_cast<int>(a)); y != last; ++y) {
-        const std::size_t b = static_cast<std::size_t>(*y);
-        if (stamp[b] == static_cast<int>(a)) continue;
+      for (std::uint32_t y = start[r]; y < start[r + 1]; ++y) {
+        const std::size_t b = static_cast<std::size_t>(at[y]);
+        if (b == a || stamp[b] == static_cast<int>(a) || !bigger(a, b)) continue;
         stamp[b] = static_cast<int>(a);
-        later.push_back(static_cast<int>(b));
+        touching.push_back(static_cast<int>(b));
       }
     }
-    if (later.empty()) continue;
-    std::sort(later.begin(), later.end());
+    if (touching.empty()) continue;
+    std::sort(touching.begin(), touching.end());
     Candidate& ca = *cands[a];
     sa.set(ca);
-    for (int b : later) {
+    for (int b : touching) {
       Candidate& cb = *cands[static_cast<std::size_t>(b)];
       std::size_t shared = 0;
       if (!compatible(m, sa, cb, shared)) {
-        conflicts.emplace_back(static_cast<int>(a), b);
+        conflicts.emplace_back(std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b));
         continue;
       }
+      // Halves of whole numbers: exact, whatever the order they are added in.
       ca.shared += 0.5 * static_cast<double>(shared);
       cb.shared += 0.5 * static_cast<double>(shared);
     }
   }
+  std::sort(conflicts.begin(), conflicts.end());
   return conflicts;
 }
 
@@ -682,7 +687,12 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     // A cluster of many lassos (chains of touching lassos can span a whole part) is pulled lasso by
     // lasso: each is an edit group of its own, so that a region restore undoes a neighbourhood and
     // not the whole part. Pulled together they would remove a little more (2% on a frontal plate).
-    for (Cluster& c : out) c.pull.one_by_one = c.pull.lassos.size() >= 16;
+    // Not a lattice: its rings share corner quads, and only stitch together.
+    for (Cluster& c : out) {
+      bool lattice = false;
+      for (int k : c.candidates) lattice = lattice || cands[static_cast<std::size_t>(k)].lassos.size() > 1;
+      c.pull.one_by_one = c.pull.lassos.size() >= 16 && !lattice;
+    }
     return out;
   };
   std::vector<Cluster> clusters = make_clusters(chosen);
