@@ -35,6 +35,14 @@ namespace quadlasso::cli {
 
 namespace {
 
+// The quality floor of the summary: the one asked, and the lowest relative floor a pull kept
+// where the region was already worse.
+std::string floor_text(const CoarsenReport& rep) {
+  if (rep.lowest_floor < rep.min_quality)
+    return fmt::format("quality floor {} (relative: {} where the region was worse)", num(rep.min_quality), num(rep.lowest_floor));
+  return fmt::format("quality floor {}", num(rep.min_quality));
+}
+
 struct CoarsenArgs {
   std::string in, out, region, method = "lasso", quality_ops = "auto", report, svg, format = "msh41", log;
   double ratio = -1, min_quality = 0.3;
@@ -119,7 +127,7 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--ratio", a->ratio, "share of the region's quads to remove (default 0.5)");
   cmd->add_option("--goal", a->goal, "number of quads to remove (instead of --ratio)");
   cmd->add_option("--tolerance", a->tolerance, "accepted distance from the goal, in quads (default 10% of the goal)");
-  cmd->add_option("--min-quality", a->min_quality, "least projected scaled Jacobian a pulled lasso may leave (default 0.3)");
+  cmd->add_option("--min-quality", a->min_quality, "least scaled Jacobian a pull may leave, or its footprint's own worst where that is lower (default 0.3)");
   cmd->add_option("--method", a->method, "lasso (section 4, default) or adaptive-chord (section 3)");
   cmd->add_option("--max-passes", a->max_passes, "stop after this many passes (default: until the goal is met)");
   cmd->add_option("--max-valence", a->max_valence, "no stitched interior node may get more quads (default 5)");
@@ -255,14 +263,14 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
     const QualitySummary q = summarize_quality(doc.mesh);
     if (!global.quiet && by_size)
       fmt::print("{}: {} -> {} quads ({} removed of about {} the size field asks, {} too-fine part{}, too-fine region {} -> {}), {} "
-                 "passes, scaled Jacobian min {} mean {}, {} s ({} s evaluating the field)\n",
+                 "passes, scaled Jacobian min {} mean {}, {}, {} s ({} s evaluating the field)\n",
                  a->out, rep.quads_before, rep.quads_after, rep.removed, rep.goal, rep.parts.size(), rep.parts.size() == 1 ? "" : "s",
                  rep.region_before, rep.region_after, rep.passes.size(), num(q.min_scaled_jacobian), num(q.mean_scaled_jacobian),
-                 num(rep.seconds, 2), num(rep.seconds_size_field, 3));
+                 floor_text(rep), num(rep.seconds, 2), num(rep.seconds_size_field, 3));
     else if (!global.quiet)
-      fmt::print("{}: {} -> {} quads ({} removed of {} asked, region {} -> {}), {} passes, scaled Jacobian min {} mean {}, {} s\n",
+      fmt::print("{}: {} -> {} quads ({} removed of {} asked, region {} -> {}), {} passes, scaled Jacobian min {} mean {}, {}, {} s\n",
                  a->out, rep.quads_before, rep.quads_after, rep.removed, rep.goal, rep.region_before, rep.region_after,
-                 rep.passes.size(), num(q.min_scaled_jacobian), num(q.mean_scaled_jacobian), num(rep.seconds, 2));
+                 rep.passes.size(), num(q.min_scaled_jacobian), num(q.mean_scaled_jacobian), floor_text(rep), num(rep.seconds, 2));
     return 0;
   }};
 }

@@ -114,6 +114,48 @@ TEST(LassoMethod, StructuredGridMeetsRatioInABoxAcrossTheChannel) {
   EXPECT_TRUE(inv.ok()) << inv.text();
 }
 
+TEST(LassoMethod, RelativeFloorCoarsensAShearedGridWhoseQuadsAreAllBelowTheQualityAsked) {
+  // A structured grid on a parallelogram sheared to 11 degrees: every quad at scaled Jacobian
+  // sin(11 deg) = 0.191, below the default --min-quality 0.3. The region is a band of rows across
+  // the whole width (its lassos are rows, from wall to wall). Each pull must keep the lower of
+  // 0.3 and the worst quality of its footprint before it.
+  const std::string dir = scratch_dir("sheared");
+  write_text(dir + "/sheared.geo", R"(SetFactory("Built-in");
+a = 11 * Pi / 180;
+dx = 1 / Tan(a);
+Point(1) = {0, 0, 0}; Point(2) = {4, 0, 0}; Point(3) = {4 + dx, 1, 0}; Point(4) = {dx, 1, 0};
+Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
+Curve Loop(1) = {1, 2, 3, 4};
+Plane Surface(1) = {1};
+Transfinite Curve {1, 3} = 41;
+Transfinite Curve {2, 4} = 21;
+Transfinite Surface {1} = {1, 2, 3, 4};
+Recombine Surface {1};
+Physical Surface("sheared") = {1};
+)");
+  const std::string in = dir + "/sheared.msh", out = dir + "/out.msh";
+  ASSERT_EQ(run_cli({"mesh", dir + "/sheared.geo", "-o", in, "-q"}).exit_code, 0);
+  const MshDocument before = read_document(in);
+  const QualitySummary q0 = summarize_quality(before.mesh);
+  ASSERT_LT(q0.mean_scaled_jacobian, 0.3);
+  ASSERT_LT(q0.min_scaled_jacobian, 0.2);
+  const std::string region = "box:-1,0.3,10,0.7";
+  const RunResult r = run_cli({"coarsen", in, "-o", out, "--region", region, "--ratio", "0.5", "--report", dir + "/r.json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("relative"), std::string::npos) << r.out;
+  const nlohmann::json rep = read_json(dir + "/r.json");
+  const double share = rep["removed"].get<double>() / rep["region_before"].get<double>();
+  EXPECT_GE(share, 0.4) << rep["removed"] << " of " << rep["region_before"];
+  EXPECT_DOUBLE_EQ(rep["min_quality"].get<double>(), 0.3);
+  const double lowest = rep["lowest_floor"].get<double>();
+  EXPECT_LT(lowest, 0.3);
+  EXPECT_NEAR(lowest, q0.min_scaled_jacobian, 1e-6);
+  const MshDocument after = read_document(out);
+  EXPECT_GE(summarize_quality(after.mesh).min_scaled_jacobian, lowest - 1e-9);
+  const InvariantReport inv = check_invariants(before, after, region_tags(before, region));
+  EXPECT_TRUE(inv.ok()) << inv.text();  // includes: no new interior node of valence 6 or more
+}
+
 TEST(LassoMethod, SameInputAndOptionsGiveTheSameBytes) {
   const std::string in = meshed("plate-hole.geo");
   const std::string dir = scratch_dir("determinism");

@@ -68,7 +68,12 @@ struct Candidate {
   std::vector<std::uint32_t> quads;                   //!< the quads of `edges`, sorted, once each
   std::vector<std::uint32_t> nodes;                   //!< corners of those quads, sorted, once each
   std::size_t removed = 0;     //!< what its projection says its pull removes
-  double min_quality = 0;      //!< and the worst quality it leaves
+  double quality = 0;          //!< and the worst quality it leaves
+  double floor = 0;            //!< its relative floor (footprint_floor)
+  //! What the selection ranks it by: its projected quality raised by what its floor lies below
+  //! the quality asked (a lasso that keeps its floor ranks with one that keeps --min-quality), or
+  //! just under the quality asked when it is projected below its floor.
+  double min_quality = 0;
   double shared = 0;  //!< half the quads it shares with partners it may be pulled with
   std::string origin;
 };
@@ -257,6 +262,7 @@ struct PassLasso {
   bool ops_ok = false;       // offered with corner operations (planned again at pull time)
   std::size_t plain_removed = 0, ops_removed = 0;
   double ops_quality = 0;
+  double floor = 0;          // relative floor: the lower of --min-quality and its footprint's worst
 };
 
 // The quads and nodes the journal records since `mark` changed (by index): what a pass has
@@ -296,7 +302,7 @@ struct Cluster {
   Vec3 lo = Vec3::Constant(DBL_MAX), hi = Vec3::Constant(-DBL_MAX);
   double size = 0;  // mean square root of its quads' areas
   std::size_t projected_removed = 0;
-  double projected_quality = 0;
+  double projected_quality = 0;  // the worst raw projected quality of its candidates
   bool accepted = false;
 };
 
@@ -397,6 +403,7 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
         break;
       }
       pr.group_marks.push_back(mark);
+      pr.lowest_floor = std::min(pr.lowest_floor, d.floor);
       pull_ok[d.pull] = 1;
       tally.pulled += d.lassos;
       tally.removed += d.removed;
@@ -467,10 +474,13 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   const PlanOptions& po = ctx.po;
   const int threads = thread_count(opt);
   const std::size_t pass_mark = j.mark();
-  const double floor = opt.min_quality;
-  // The quality the selection sees for a candidate projected below the floor: just under it, so
-  // that sets of candidates projected above it win whenever they reach the goal.
-  const double uncertain = floor - 0.05;
+  // Each pull keeps its relative floor: the lower of the quality asked and the worst quality its
+  // footprint has before it (patch.h), so a lasso never leaves its neighbourhood worse than both.
+  const double asked = opt.min_quality;
+  // The rank the selection sees for a candidate projected below its floor: just under the quality
+  // asked, so that sets of candidates projected above their floors win whenever they reach the goal.
+  const double uncertain = asked - 0.05;
+  auto rank = [&](double quality, double floor) { return quality < floor - kFloorSlack ? uncertain : quality + (asked - floor); };
   const bool adaptive = opt.method == CoarsenMethod::adaptive_chord;
 
   // Which part each quad is in (1-based), and the nodes that may move: those of region quads.
@@ -512,6 +522,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   t = Clock::now();
   parallel_for(lassos.size(), threads, [&](std::size_t i) {
     PassLasso& pl = lassos[i];
+    pl.floor = footprint_floor(m, pl.lasso.quads, asked);
     pl.plain = project_pull(m, pl.lasso.quads, pl.lasso.joins(m), geometry, po.projection);
     const Projection& pj = pl.plain;
     pl.plain_removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
@@ -526,7 +537,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   for (std::size_t i = 0; i < lassos.size(); ++i) {
     const Projection& pj = lassos[i].plain;
     if (!pj.legal || !po.ops.any()) continue;
-    const bool short_of = pj.min_quality < floor || pj.max_valence >= 6 || po.ops.everywhere || po.ops.straighten;
+    const bool short_of = pj.min_quality < lassos[i].floor - kFloorSlack || pj.max_valence >= 6 || po.ops.everywhere || po.ops.straighten;
     if (!short_of || planned >= opt.plan_budget) continue;
     planned += lassos[i].lasso.size();
     to_plan.push_back(i);
@@ -534,7 +545,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   j.build_line_index();
   parallel_for(to_plan.size(), threads, [&](std::size_t k) {
     PassLasso& pl = lassos[to_plan[k]];
-    const PatchPlan plan = plan_in_patch(j, pl.lasso, 3, geometry, po);
+    PlanOptions lpo = po;
+    lpo.min_quality = pl.floor;
+    const PatchPlan plan = plan_in_patch(j, pl.lasso, 3, geometry, lpo);
     if (!plan.legal || (adaptive && plan.corners_left > 0)) return;
     if (!plan.has_ops && !adaptive) return;  // nothing helps: the plain stitch is all there is
     pl.ops_removed = plan.removed;
@@ -557,8 +570,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       c.has_ops = with_ops != 0;
       c.origin = pl.lasso.origin;
       c.removed = with_ops ? pl.ops_removed : pl.plain_removed;
-      c.min_quality = with_ops ? pl.ops_quality : pl.plain.min_quality;
-      if (c.min_quality < floor) c.min_quality = uncertain;
+      c.quality = with_ops ? pl.ops_quality : pl.plain.min_quality;
+      c.floor = pl.floor;
+      c.min_quality = rank(c.quality, c.floor);
       cands.push_back(std::move(c));
       cand_part.push_back(pl.part);
     }
@@ -586,13 +600,17 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   for (std::size_t f = 0; f < fams.size(); ++f) {
     const Projection& pj = fam_proj[f];
     const std::size_t removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
-    if (!pj.legal || removed == 0 || pj.min_quality < floor) continue;  // a whole lattice is no gamble
+    double fam_floor = asked;
+    for (int i : fams[f]) fam_floor = std::min(fam_floor, lassos[static_cast<std::size_t>(i)].floor);
+    if (!pj.legal || removed == 0 || pj.min_quality < fam_floor - kFloorSlack) continue;  // a whole lattice is no gamble
     Candidate c;
     c.lassos = fams[f];
     c.ops.assign(fams[f].size(), 0);
     c.origin = fmt::format("lattice of {} rings", fams[f].size());
     c.removed = removed;
-    c.min_quality = pj.min_quality;
+    c.quality = pj.min_quality;
+    c.floor = fam_floor;
+    c.min_quality = rank(c.quality, c.floor);
     cands.push_back(std::move(c));
     cand_part.push_back(fam_part[f]);
   }
@@ -634,10 +652,10 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     pr.bb_nodes += sel.nodes_explored;
     pr.bb_optimal = pr.bb_optimal && sel.optimal;
     pr.bb_components += sel.components;
-    if (!sel.chosen.empty())
-      pr.projected_min_quality = pr.chosen == 0 ? sel.min_quality : std::min(pr.projected_min_quality, sel.min_quality);
-    pr.chosen += sel.chosen.size();
     for (int c : sel.chosen) {
+      const double q = cands[static_cast<std::size_t>(of_part[p][static_cast<std::size_t>(c)])].quality;
+      pr.projected_min_quality = pr.chosen == 0 ? q : std::min(pr.projected_min_quality, q);
+      ++pr.chosen;
       const int g = of_part[p][static_cast<std::size_t>(c)];
       chosen.push_back(g);
       is_chosen[static_cast<std::size_t>(g)] = 1;
@@ -675,14 +693,14 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       const Candidate& cd = cands[static_cast<std::size_t>(picked[k])];
       c.candidates.push_back(picked[k]);
       c.projected_removed += cd.removed;
-      c.projected_quality = c.candidates.size() == 1 ? cd.min_quality : std::min(c.projected_quality, cd.min_quality);
+      c.projected_quality = c.candidates.size() == 1 ? cd.quality : std::min(c.projected_quality, cd.quality);
       for (std::size_t i = 0; i < cd.lassos.size(); ++i) {
         const Lasso& l = lassos[static_cast<std::size_t>(cd.lassos[i])].lasso;
         c.pull.lassos.push_back(&l);
         c.pull.plan_ops.push_back(cd.ops[i]);
         c.seeds.insert(c.seeds.end(), l.quads.begin(), l.quads.end());
       }
-      c.pull.floor = floor;
+      c.pull.floor = asked;
     }
     // A cluster of many lassos (chains of touching lassos can span a whole part) is pulled lasso by
     // lasso: each is an edit group of its own, so that a region restore undoes a neighbourhood and
@@ -810,6 +828,7 @@ CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& opt) {
   rep.tolerance = opt.tolerance ? *opt.tolerance
                                 : std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(opt.tolerance_ratio * static_cast<double>(rep.goal))));
   rep.quads_before = m.n_quads();
+  rep.min_quality = rep.lowest_floor = opt.min_quality;
   Setup su = setup(m, opt);
 
   rep.stop_reason = "the goal is met";
@@ -833,6 +852,8 @@ CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& opt) {
     }
     region.in.resize(m.quad_capacity(), 1);
     region_quality(m, region, pr.min_quality_after, pr.mean_quality_after);
+    pr.lowest_floor = std::min(pr.lowest_floor, opt.min_quality);
+    rep.lowest_floor = std::min(rep.lowest_floor, pr.lowest_floor);
     rep.removed += pr.removed;
     rep.passes.push_back(pr);
     if (opt.progress) opt.progress(pass, rep.removed, live_region_count(m, region));
@@ -939,6 +960,7 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
   if (!(field.trigger >= 1.0)) throw SpecError(fmt::format("the trigger must be at least 1, not {}", field.trigger));
   CoarsenReport rep;
   rep.quads_before = m.n_quads();
+  rep.min_quality = rep.lowest_floor = opt.min_quality;
   Setup su = setup(m, opt);
 
   // The parts as they are at the start, for the report.
@@ -1023,6 +1045,8 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
     run_pass(ctx, parts, pr);
     region.in.resize(m.quad_capacity(), 1);
     region_quality(m, region, pr.min_quality_after, pr.mean_quality_after);
+    pr.lowest_floor = std::min(pr.lowest_floor, opt.min_quality);
+    rep.lowest_floor = std::min(rep.lowest_floor, pr.lowest_floor);
     rep.removed += pr.removed;
     rep.passes.push_back(pr);
     ever.resize(m.quad_capacity(), 1);

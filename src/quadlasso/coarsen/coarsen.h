@@ -58,7 +58,10 @@ struct CoarsenOptions {
   //! Tolerance on the goal. Unset: `tolerance_ratio` times the goal (at least 1).
   std::optional<std::size_t> tolerance;
   double tolerance_ratio = 0.1;
-  double min_quality = 0.3;    //!< projected minimum scaled Jacobian a pulled lasso must keep
+  //! The scaled Jacobian a pull must keep, or, where its footprint (the quads it changes or whose
+  //! corners it moves) is already worse, that footprint's worst before the pull: the pull's
+  //! *relative floor*, so poor regions still coarsen and none is made worse than it was.
+  double min_quality = 0.3;
   int max_valence = 5;         //!< no stitched interior node may get more quads than this
   int max_passes = 0;          //!< 0: until the goal is met or nothing feasible is left
   QualityOpSet quality_ops;
@@ -91,6 +94,9 @@ struct PassReport {
   bool bb_optimal = true;
   std::size_t bb_components = 0;
   double projected_min_quality = 0;
+  //! The lowest relative floor an accepted pull of the pass had to keep (the lower of
+  //! `min_quality` and the worst quality its footprint had before it); `min_quality` when none.
+  double lowest_floor = 2;
   double min_quality_before = 0, mean_quality_before = 0;
   double min_quality_after = 0, mean_quality_after = 0;
   double seconds_candidates = 0, seconds_projection = 0, seconds_selection = 0, seconds_pull = 0, seconds_smooth = 0;
@@ -113,6 +119,10 @@ struct CoarsenReport {
   std::size_t quads_before = 0, quads_after = 0;
   std::size_t region_before = 0, region_after = 0;
   std::size_t goal = 0, tolerance = 0, removed = 0;
+  double min_quality = 0;   //!< the quality asked (`CoarsenOptions::min_quality`)
+  //! The lowest relative floor a pull of the run had to keep: below `min_quality` where the region
+  //! was already worse than that (each pull keeps the lower of the two), else `min_quality`.
+  double lowest_floor = 0;
   bool reached = false;
   std::string stop_reason;
   std::vector<PassReport> passes;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "quadlasso/core/quality.h"
 #include "quadlasso/core/scratch.h"
 
 namespace quadlasso {
@@ -147,6 +148,80 @@ PatchDelta capture(const Journal& j, std::size_t mark) {
 
 }  // namespace
 
+double footprint_floor(const QuadMesh& m, const std::vector<Quad>& quads, double asked) {
+  thread_local StampSet seen;
+  thread_local std::vector<Quad> fan;
+  seen.clear();
+  double worst = asked;
+  for (Quad q : quads) {
+    if (m.is_deleted(q)) continue;
+    for (int k = 0; k < 4; ++k) {
+      m.quads_around(m.corner(q, k), fan);
+      for (Quad f : fan)
+        if (seen.insert(f.idx())) worst = std::min(worst, scaled_jacobian(m, f));
+    }
+  }
+  return worst;
+}
+
+double worst_before(const Journal& j, std::size_t mark, std::size_t quads_at_mark) {
+  const QuadMesh& m = j.mesh();
+  const auto& recs = j.records();
+  // The first record of a node's move or a quad's corners holds its state at `mark`.
+  thread_local StampMap<std::size_t> first_move, first_corners;
+  thread_local StampSet seen;
+  thread_local std::vector<Quad> fan;
+  thread_local std::vector<Quad> quads;
+  first_move.clear();
+  first_corners.clear();
+  seen.clear();
+  quads.clear();
+  const std::size_t nodes_at_mark = [&] {
+    for (std::size_t r = mark; r < recs.size(); ++r)
+      if (recs[r].kind == EditRecord::Kind::add_node) return recs[r].high_water_node;
+    return m.node_capacity();
+  }();
+  auto add = [&](std::uint32_t q) {
+    if (q < quads_at_mark && seen.insert(q)) quads.push_back(Quad(q));
+  };
+  for (std::size_t r = mark; r < recs.size(); ++r) {
+    const EditRecord& rec = recs[r];
+    switch (rec.kind) {
+      case EditRecord::Kind::move_node:
+        first_move.get(rec.index, r);
+        break;
+      case EditRecord::Kind::set_corners:
+        first_corners.get(rec.index, r);
+        add(rec.index);
+        break;
+      case EditRecord::Kind::delete_quad:
+        add(rec.index);
+        break;
+      default:
+        break;
+    }
+  }
+  // Quads at a moved node that kept their corners (the others are in already).
+  for (std::size_t r = mark; r < recs.size(); ++r) {
+    const EditRecord& rec = recs[r];
+    if (rec.kind != EditRecord::Kind::move_node || rec.index >= nodes_at_mark || m.is_deleted(Node(rec.index))) continue;
+    m.quads_around(Node(rec.index), fan);
+    for (Quad f : fan) add(f.idx());
+  }
+  double worst = 2.0;
+  for (Quad q : quads) {
+    std::array<Node, 4> c = m.corners(q);
+    if (const std::size_t* r = first_corners.find(q.idx())) c = recs[*r].corners;
+    std::array<Vec3, 4> p;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const std::size_t* r = first_move.find(c[k].idx());
+      p[k] = r ? recs[*r].pos : m.position(c[k]);
+    }
+    worst = std::min(worst, scaled_jacobian(p, m.normal(q)));
+  }
+  return worst;
+}
+
 std::vector<Quad> patch_quads(const QuadMesh& m, const std::vector<Quad>& seeds, int radius) {
   thread_local StampSet in;
   thread_local std::vector<Quad> frontier, next, fan;
@@ -211,7 +286,11 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
       for (std::size_t i = 0; i < which.size(); ++i) {
         const Lasso& l = local_lassos[which[i]];
         if (pull.plan_ops[which[i]]) {
-          plans[i] = plan_lasso(lj, l, opt.geometry, opt.plan);
+          // Operations where the plain stitch falls short of the lasso's own floor (as planned
+          // for the selection: coarsen.cpp).
+          PlanOptions plan = opt.plan;
+          plan.min_quality = footprint_floor(lm, l.quads, pull.floor);
+          plans[i] = plan_lasso(lj, l, opt.geometry, plan);
           if (!plans[i].projection.legal) return false;
           if (opt.plan.ops.straighten && plans[i].corners_left > 0) return false;
         } else {
@@ -221,10 +300,13 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
       std::vector<const LassoPlan*> ptrs;
       for (const LassoPlan& p : plans) ptrs.push_back(&p);
       const std::size_t mark = lj.mark();
+      const std::size_t quads_at_mark = lm.quad_capacity();
       const PullOutcome out = pull_lassos(lj, ptrs, opt.geometry, po);
       if (!out.ok) return false;
-      // A pull whose operations add as many quads as it removes is no coarsening.
-      if (out.removed == 0 || out.min_quality < pull.floor || touches_frozen(lj, mark, res.sub)) {
+      // A pull whose operations add as many quads as it removes is no coarsening; one that leaves
+      // its footprint worse than both the quality asked and the footprint's own worst is refused.
+      const double floor = std::min(pull.floor, worst_before(lj, mark, quads_at_mark));
+      if (out.removed == 0 || out.min_quality < floor - kFloorSlack || touches_frozen(lj, mark, res.sub)) {
         lj.undo_to(mark);
         return false;
       }
@@ -233,6 +315,7 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
       d.lassos = which.size();
       d.removed = out.removed;
       d.min_quality = out.min_quality;
+      d.floor = floor;
       d.valence_repairs = out.valence_repairs;
       for (const CornerOp& op : out.ops) {
         if (op.kind == CornerOp::Kind::edge_swap) ++d.edge_swaps;

@@ -27,7 +27,10 @@ namespace quadlasso {
 struct PatchPull {
   std::vector<const Lasso*> lassos;
   std::vector<std::uint8_t> plan_ops;  //!< per lasso: choose corner operations first
-  double floor = 0.3;                  //!< least scaled Jacobian the pull may leave
+  //! The quality asked (`--min-quality`). The pull must leave at least the lower of this and the
+  //! worst scaled Jacobian its footprint (the quads it changes or whose corners it moves) had
+  //! before it: its *relative floor* (see relative_floor).
+  double floor = 0.3;
   //! When the joint pull is refused, try the lassos one by one (each against the same floor).
   bool singly_if_refused = true;
   //! Pull the lassos one by one (each against the floor, after the ones before it) without
@@ -71,6 +74,7 @@ struct PatchDelta {
   std::size_t lassos = 0;        //!< lassos it pulled
   std::size_t removed = 0;       //!< net quads removed
   double min_quality = 0;        //!< worst scaled Jacobian it left
+  double floor = 0;              //!< the relative floor it had to keep
   std::size_t edge_swaps = 0, face_opens = 0, templates = 0, valence_repairs = 0;
 };
 
@@ -81,6 +85,21 @@ struct PatchResult {
   std::size_t refused_lassos = 0;  //!< lassos whose pull was refused
   std::vector<std::uint8_t> accepted;  //!< per PatchPull: at least one of its lassos was pulled
 };
+
+//! A pull that keeps its footprint's worst quality exactly (a straight chord pulled through a
+//! sheared grid) may leave it lower by rounding: a floor is kept within this much.
+inline constexpr double kFloorSlack = 1e-9;
+
+//! The relative floor of a pull before it is made: the lower of `asked` and the worst scaled
+//! Jacobian of `quads` and of the quads that share a node with them (a lasso's quads: the quads its
+//! stitch changes). Reads the mesh only.
+double footprint_floor(const QuadMesh& m, const std::vector<Quad>& quads, double asked);
+
+//! The worst scaled Jacobian, before the edits since `mark`, of the quads those edits changed
+//! (corners set, deleted) or whose corners they moved, among the quads that existed at `mark`
+//! (`quads_at_mark`: the mesh's quad capacity then). 2 when there are none. Rebuilt from the
+//! journal's records, without undoing anything.
+double worst_before(const Journal& j, std::size_t mark, std::size_t quads_at_mark);
 
 //! The quads within `radius` rings (sharing a node) of `seeds`, sorted. Reads the mesh only.
 std::vector<Quad> patch_quads(const QuadMesh& m, const std::vector<Quad>& seeds, int radius);

@@ -14,6 +14,10 @@ nlohmann::json coarsen_report_json(const CoarsenReport& r) {
   j["tolerance"] = r.tolerance;
   j["removed"] = r.removed;
   j["reached"] = r.reached;
+  // The quality asked, and the lowest relative floor a pull kept (lower where the region was
+  // already worse than the quality asked).
+  j["min_quality"] = r.min_quality;
+  j["lowest_floor"] = r.lowest_floor;
   j["stop_reason"] = r.stop_reason;
   j["seconds"] = r.seconds;
   j["warnings"] = r.warnings;
@@ -32,6 +36,7 @@ nlohmann::json coarsen_report_json(const CoarsenReport& r) {
     pj["operations"] = {{"edge_swap", p.edge_swaps}, {"face_open", p.face_opens}, {"template", p.templates}};
     pj["branch_and_bound"] = {{"nodes", p.bb_nodes}, {"optimal", p.bb_optimal}, {"components", p.bb_components}};
     pj["projected_min_quality"] = p.projected_min_quality;
+    pj["lowest_floor"] = p.lowest_floor;
     pj["quality_before"] = {{"min", p.min_quality_before}, {"mean", p.mean_quality_before}};
     pj["quality_after"] = {{"min", p.min_quality_after}, {"mean", p.mean_quality_after}};
     pj["seconds"] = {{"candidates", p.seconds_candidates}, {"projection", p.seconds_projection},
