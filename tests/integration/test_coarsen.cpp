@@ -114,6 +114,22 @@ TEST(LassoMethod, StructuredGridMeetsRatioInABoxAcrossTheChannel) {
   EXPECT_TRUE(inv.ok()) << inv.text();
 }
 
+TEST(LassoMethod, StructuredGridLandsWithinTheToleranceOfTheGoal) {
+  // Boxes whose concentric rings share quads with node rings they cross: counted half with every
+  // possible partner, the selection took 50 + 34 + 18 = 102 quads for 90 +- 9 asked.
+  const std::string in = meshed("channel.geo");
+  for (const char* box : {"box:1,0.2,2.5,0.8", "box:3,0.1,4.5,0.7", "box:1,0.25,4,0.75", "box:1,0.05,3.5,0.65"}) {
+    SCOPED_TRACE(box);
+    const std::string dir = scratch_dir("window");
+    const RunResult r = run_cli({"coarsen", in, "-o", dir + "/out.msh", "--region", box, "--ratio", "0.5", "--report", dir + "/r.json", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json rep = read_json(dir + "/r.json");
+    const long goal = rep["goal"].get<long>(), removed = rep["removed"].get<long>(), tol = rep["tolerance"].get<long>();
+    EXPECT_LE(std::abs(removed - goal), tol) << removed << " removed for a goal of " << goal << " +- " << tol;
+    EXPECT_TRUE(rep["reached"].get<bool>());
+  }
+}
+
 TEST(LassoMethod, RelativeFloorCoarsensAShearedGridWhoseQuadsAreAllBelowTheQualityAsked) {
   // A structured grid on a parallelogram sheared to 11 degrees: every quad at scaled Jacobian
   // sin(11 deg) = 0.191, below the default --min-quality 0.3. The region is a band of rows across

@@ -170,7 +170,15 @@ bool compatible(const QuadMesh& m, const Stamped& a, const Candidate& b, std::si
   return true;
 }
 
-std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vector<Candidate*>& cands) {
+// A compatible pair of candidates that share quads, and how many: pulled together, those quads
+// are removed once.
+struct Sharing {
+  int a = 0, b = 0;
+  std::size_t quads = 0;
+};
+
+std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vector<Candidate*>& cands,
+                                              std::vector<Sharing>& sharing) {
   // The candidates at each node, in compressed rows (each row increasing): candidates that touch
   // share a node.
   thread_local StampMap<std::uint32_t> row_of;
@@ -224,13 +232,97 @@ std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vect
         conflicts.emplace_back(std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b));
         continue;
       }
+      if (shared > 0) sharing.push_back({std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b), shared});
       // Halves of whole numbers: exact, whatever the order they are added in.
       ca.shared += 0.5 * static_cast<double>(shared);
       cb.shared += 0.5 * static_cast<double>(shared);
     }
   }
   std::sort(conflicts.begin(), conflicts.end());
+  std::sort(sharing.begin(), sharing.end(), [](const Sharing& x, const Sharing& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
   return conflicts;
+}
+
+// What a set of candidates is projected to remove when pulled together: each one's count, less
+// the quads chosen partners share (removed once).
+std::size_t projected_total(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing,
+                            const std::vector<std::uint8_t>& in) {
+  std::size_t total = 0, shared = 0;
+  for (std::size_t i = 0; i < cands.size(); ++i)
+    if (in[i]) total += cands[i]->removed;
+  for (const Sharing& s : sharing)
+    if (in[static_cast<std::size_t>(s.a)] && in[static_cast<std::size_t>(s.b)]) shared += s.quads;
+  return total > shared ? total - shared : 0;
+}
+
+// Brings a chosen set's exact projected total into [goal - tol, goal + tol] when the selection's
+// additive counts (shared quads counted half with every possible partner) put it outside: first
+// the same problem with every candidate counted whole (a set of those never removes more than it
+// counts), then, from the better of the two, candidates dropped while over and added while under
+// (each step the one that lands nearest the goal; ties: the better rank, then the lower index).
+void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing, SelectionProblem sp,
+                 const SelectionOptions& so, Selection& sel) {
+  const std::size_t n = cands.size();
+  const std::size_t lo = sp.goal > sp.tolerance ? sp.goal - sp.tolerance : 0, hi = sp.goal + sp.tolerance;
+  auto mask_of = [&](const Selection& s) {
+    std::vector<std::uint8_t> in(n, 0);
+    for (int c : s.chosen) in[static_cast<std::size_t>(c)] = 1;
+    return in;
+  };
+  auto miss = [&](std::size_t t) { return t < lo ? lo - t : t > hi ? t - hi : 0; };
+  std::vector<std::uint8_t> in = mask_of(sel);
+  std::size_t total = projected_total(cands, sharing, in);
+  if (miss(total) == 0 || sel.chosen.empty()) return;
+  for (std::size_t i = 0; i < n; ++i) sp.candidates[i].removed = cands[i]->removed;
+  Selection whole = select_lassos(sp, so);
+  std::vector<std::uint8_t> in2 = mask_of(whole);
+  const std::size_t total2 = projected_total(cands, sharing, in2);
+  if (miss(total2) < miss(total) || (miss(total2) == miss(total) && total2 <= hi && total > hi)) {
+    sel.nodes_explored += whole.nodes_explored;
+    sel.optimal = sel.optimal && whole.optimal;
+    in = std::move(in2);
+    total = total2;
+  }
+  std::vector<std::vector<int>> adj(n);
+  for (auto [a, b] : sp.conflicts) {
+    adj[static_cast<std::size_t>(a)].push_back(b);
+    adj[static_cast<std::size_t>(b)].push_back(a);
+  }
+  auto dist = [&](std::size_t t) { return t > sp.goal ? t - sp.goal : sp.goal - t; };
+  for (int step = 0; step < static_cast<int>(2 * n) && miss(total) > 0; ++step) {
+    int best = -1;
+    std::size_t best_total = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (total > hi ? !in[i] : in[i]) continue;
+      if (!in[i]) {
+        if (cands[i]->min_quality < sp.min_quality) continue;
+        bool free = true;
+        for (int b : adj[i]) free = free && !in[static_cast<std::size_t>(b)] && b != static_cast<int>(i);
+        if (!free) continue;
+      }
+      in[i] ^= 1;
+      const std::size_t t = projected_total(cands, sharing, in);
+      in[i] ^= 1;
+      if (total < lo && t > hi) continue;  // adding must not jump over the window
+      if (best < 0 || dist(t) < dist(best_total) ||
+          (dist(t) == dist(best_total) && cands[i]->min_quality > cands[static_cast<std::size_t>(best)]->min_quality)) {
+        best = static_cast<int>(i);
+        best_total = t;
+      }
+    }
+    if (best < 0) break;
+    in[static_cast<std::size_t>(best)] ^= 1;
+    total = best_total;
+  }
+  sel.chosen.clear();
+  sel.min_quality = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (in[i]) {
+      sel.min_quality = sel.chosen.empty() ? cands[i]->min_quality : std::min(sel.min_quality, cands[i]->min_quality);
+      sel.chosen.push_back(static_cast<int>(i));
+    }
+  sel.removed = total;
+  sel.reaches_goal = miss(total) == 0;
 }
 
 }  // namespace
@@ -304,11 +396,16 @@ struct Cluster {
   std::size_t projected_removed = 0;
   double projected_quality = 0;  // the worst raw projected quality of its candidates
   bool accepted = false;
+  int part = 0;
 };
 
 // What the pulls of a pass did, summed.
 struct PullTally {
   std::size_t pulled = 0, refused = 0, removed = 0, projected = 0, overestimated = 0;
+  std::size_t held_back = 0;  // lassos not pulled: their part would go past goal + tolerance
+  //! Per part: quads it may still lose this pass (goal + tolerance less what it lost); a pull
+  //! that removes more than that is held back (the real pull removed more than projected).
+  std::vector<std::size_t> room;
   std::size_t edge_swaps = 0, face_opens = 0, templates = 0;
 };
 
@@ -394,6 +491,13 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
     std::vector<std::uint8_t> pull_ok(tile.size(), 0);
     for (const PatchDelta& d : res.deltas) {
       const std::size_t mark = j.mark();
+      std::size_t& room = tally.room[static_cast<std::size_t>(clusters[static_cast<std::size_t>(tile[d.pull])].part)];
+      if (d.removed > room) {
+        // Past the tolerance: held back, with the rest of the patch (it may build on this one).
+        for (const PatchDelta& e : res.deltas)
+          if (&e >= &d) tally.held_back += e.lassos;
+        break;
+      }
       if (!apply_patch_delta(j, res, d, map)) {
         // The mesh refused it: the rest of the patch may build on it, so it goes too.
         std::size_t rest = 0;
@@ -402,6 +506,7 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
         tally.refused += rest;
         break;
       }
+      room -= d.removed;
       pr.group_marks.push_back(mark);
       pr.lowest_floor = std::min(pr.lowest_floor, d.floor);
       pull_ok[d.pull] = 1;
@@ -635,13 +740,15 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     sp.goal = parts[p].goal;
     sp.tolerance = parts[p].tolerance;
     sp.min_quality = uncertain;
-    sp.conflicts = conflicts_of(m, mine);
+    std::vector<Sharing> sharing;
+    sp.conflicts = conflicts_of(m, mine, sharing);
     for (const Candidate* c : mine) {
       // Quads shared with possible partners count half: the selection adds counts up.
       const double est = static_cast<double>(c->removed) - c->shared;
       sp.candidates.push_back({static_cast<std::size_t>(std::max(1.0, std::round(est))), c->min_quality});
     }
     sels[p] = select_lassos(sp, opt.selection);
+    keep_window(mine, sharing, sp, opt.selection, sels[p]);
     part_conflicts[p] = std::move(sp.conflicts);
   });
   std::vector<int> chosen;
@@ -691,6 +798,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       if (fresh) out.emplace_back();
       Cluster& c = out[it->second];
       const Candidate& cd = cands[static_cast<std::size_t>(picked[k])];
+      c.part = cand_part[static_cast<std::size_t>(picked[k])];
       c.candidates.push_back(picked[k]);
       c.projected_removed += cd.removed;
       c.projected_quality = c.candidates.size() == 1 ? cd.quality : std::min(c.projected_quality, cd.quality);
@@ -715,6 +823,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   };
   std::vector<Cluster> clusters = make_clusters(chosen);
   PullTally tally;
+  for (const Part& part : parts) tally.room.push_back(part.goal + part.tolerance);
   pull_clusters(ctx, clusters, movable, pr, tally);
 
   // Repair: where a chosen pull was refused, the candidates it kept out (its neighbours in the
@@ -740,9 +849,8 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         adj[static_cast<std::size_t>(a)].push_back(b);
         adj[static_cast<std::size_t>(b)].push_back(a);
       }
-      std::size_t removed = 0;
-      for (int k : sels[p].chosen)
-        if (accepted[static_cast<std::size_t>(ids[static_cast<std::size_t>(k)])]) removed += cands[static_cast<std::size_t>(ids[static_cast<std::size_t>(k)])].removed;
+      // What the part may still lose: goal + tolerance less what its pulls really removed.
+      std::size_t room = tally.room[p];
       std::vector<std::uint8_t> blocked(ids.size(), 0);
       for (std::size_t k = 0; k < ids.size(); ++k)
         if (accepted[static_cast<std::size_t>(ids[k])])
@@ -751,7 +859,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         const int g = ids[k];
         const Candidate& c = cands[static_cast<std::size_t>(g)];
         if (is_chosen[static_cast<std::size_t>(g)] || blocked[k]) continue;
-        if (removed + c.removed > parts[p].goal + parts[p].tolerance) continue;
+        if (c.removed > room) continue;
         bool next_to_refused = false;
         for (int b : adj[k]) next_to_refused |= refused[static_cast<std::size_t>(ids[static_cast<std::size_t>(b)])] != 0;
         if (!next_to_refused) continue;
@@ -760,7 +868,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         for (std::uint32_t v : c.nodes) fresh = fresh && !touched.nodes.contains(v) && !m.is_deleted(Node(v));
         if (!fresh) continue;
         picked.push_back(g);
-        removed += c.removed;
+        room -= c.removed;
         for (int b : adj[k]) blocked[static_cast<std::size_t>(b)] = 1;
       }
     }
@@ -768,7 +876,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     if (!picked.empty()) {
       std::vector<Cluster> again = make_clusters(picked);
       PullTally second;
+      second.room = tally.room;
       pull_clusters(ctx, again, movable, pr, second);
+      tally.held_back += second.held_back;
       pr.repaired += second.pulled;
       tally.pulled += second.pulled;
       tally.removed += second.removed;
@@ -782,6 +892,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   }
   pr.pulled += tally.pulled;
   pr.refused += tally.refused;
+  pr.held_back += tally.held_back;
   pr.removed += tally.removed;
   pr.projected_removed += tally.projected;
   pr.quality_overestimated += tally.overestimated;
@@ -794,6 +905,20 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
 }  // namespace
 
 namespace {
+
+// Why a pass that removed nothing ends the run: the region's shape gives no lasso (geometry),
+// every lasso left would break its quality floor (quality), or every one left removes more than
+// the goal's tolerance allows (granularity).
+std::string why_stopped(const PassReport& pr) {
+  if (pr.candidates == 0) return "no feasible lasso is left (geometry: the region's shape gives no lasso)";
+  if (pr.feasible == 0) return "no feasible lasso is left (quality: no lasso left stitches within its quality floor)";
+  if (pr.chosen == 0 || (pr.held_back > 0 && pr.refused == 0))
+    return "no feasible lasso is left (granularity: every lasso left removes more quads than the goal's tolerance allows)";
+  if (pr.held_back > 0)
+    return "no feasible lasso is left (quality and granularity: the pulls left either fall below their quality floor or "
+           "remove more than the goal's tolerance allows)";
+  return "no feasible lasso is left (quality: every pull tried fell below its quality floor)";
+}
 
 struct Setup {
   std::unique_ptr<PolylineGeometry> polyline;
@@ -847,7 +972,7 @@ CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& opt) {
     parts[0].tolerance = rep.tolerance;
     run_pass(ctx, parts, pr);
     if (pr.chosen == 0) {
-      rep.stop_reason = "no feasible lasso is left";
+      rep.stop_reason = why_stopped(pr);
       break;
     }
     region.in.resize(m.quad_capacity(), 1);
@@ -858,7 +983,7 @@ CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& opt) {
     rep.passes.push_back(pr);
     if (opt.progress) opt.progress(pass, rep.removed, live_region_count(m, region));
     if (pr.removed == 0) {
-      rep.stop_reason = "no feasible lasso is left";
+      rep.stop_reason = why_stopped(pr);
       break;
     }
     if (opt.max_passes > 0 && pass == opt.max_passes && rep.removed + rep.tolerance < rep.goal) rep.stop_reason = "--max-passes reached";
@@ -1053,7 +1178,7 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
     part_of.resize(m.quad_capacity(), -1);
     if (opt.progress) opt.progress(pass, rep.removed, live_region_count(m, region));
     if (pr.chosen == 0 || pr.removed == 0) {
-      rep.stop_reason = "no feasible lasso is left";
+      rep.stop_reason = why_stopped(pr);
       break;
     }
     if (opt.max_passes > 0 && pass == opt.max_passes) rep.stop_reason = "--max-passes reached";

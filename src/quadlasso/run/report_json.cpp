@@ -31,6 +31,7 @@ nlohmann::json coarsen_report_json(const CoarsenReport& r) {
     pj["pulled"] = p.pulled;
     pj["refused"] = p.refused;
     pj["repaired"] = p.repaired;
+    pj["held_back"] = p.held_back;
     pj["projection"] = {{"removed", p.projected_removed}, {"quality_overestimated", p.quality_overestimated}};
     pj["removed"] = p.removed;
     pj["operations"] = {{"edge_swap", p.edge_swaps}, {"face_open", p.face_opens}, {"template", p.templates}};
