@@ -246,6 +246,34 @@ TEST(Patch, APullWorkedOnInACopyAndWrittenBackIsThePullMadeOnTheWholeMesh) {
 }
 
 TEST(Patch, APullLeavingLessThanItsFloorIsRefusedAndNothingIsWritten) {
+  // On a grid of squares the ring's corners leave less than 1, the worst its footprint had: with
+  // --min-quality above 1, the relative floor is 1, and the pull is refused.
+  test::Grid g = test::make_grid(20, 20);
+  std::vector<std::uint8_t> region(g.mesh.quad_capacity(), 0);
+  for (Quad q : block(g, 7, 7, 13, 13)) region[q.idx()] = 1;
+  CandidateOptions co;
+  co.small_rings = false;
+  Lasso lasso;
+  for (Lasso& l : candidate_lassos(g.mesh, region, co))
+    if (l.closed && l.size() == 20) lasso = l;
+  ASSERT_EQ(lasso.size(), 20u);
+  Journal j(g.mesh);
+  j.build_line_index();
+  PatchOptions opt;
+  opt.pull.smooth_rings = 2;
+  PatchPull pull;
+  pull.lassos = {&lasso};
+  pull.plan_ops = {0};
+  pull.floor = 1.01;
+  const PatchResult res = work_patch(j, patch_quads(g.mesh, lasso.quads, opt.radius), {pull}, opt);
+  EXPECT_TRUE(res.deltas.empty());
+  EXPECT_EQ(res.refused_lassos, 1u);
+  EXPECT_EQ(res.accepted[0], 0);
+}
+
+TEST(Patch, APullKeepsTheLowerOfTheQualityAskedAndItsFootprintsWorst) {
+  // The jittered grid's footprint is worse than 1: asked for more than 1, the pull keeps the
+  // footprint's worst instead, and its delta says which floor it kept.
   PatchCase c;
   Journal j(c.g.mesh);
   j.build_line_index();
@@ -254,11 +282,12 @@ TEST(Patch, APullLeavingLessThanItsFloorIsRefusedAndNothingIsWritten) {
   PatchPull pull;
   pull.lassos = {&c.lasso};
   pull.plan_ops = {0};
-  pull.floor = 1.01;  // no quad is better than a square
+  pull.floor = 1.01;
   const PatchResult res = work_patch(j, patch_quads(c.g.mesh, c.lasso.quads, opt.radius), {pull}, opt);
-  EXPECT_TRUE(res.deltas.empty());
-  EXPECT_EQ(res.refused_lassos, 1u);
-  EXPECT_EQ(res.accepted[0], 0);
+  ASSERT_EQ(res.deltas.size(), 1u);
+  EXPECT_LT(res.deltas[0].floor, 1.0);
+  EXPECT_GE(res.deltas[0].min_quality, res.deltas[0].floor - kFloorSlack);
+  EXPECT_LE(footprint_floor(c.g.mesh, c.lasso.quads, 1.01), 1.0);
 }
 
 }  // namespace
