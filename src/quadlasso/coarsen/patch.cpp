@@ -1,6 +1,7 @@
 #include "quadlasso/coarsen/patch.h"
 
 #include <algorithm>
+#include <cstdint>
 
 #include "quadlasso/core/quality.h"
 #include "quadlasso/core/scratch.h"
@@ -246,6 +247,38 @@ std::vector<Quad> patch_quads(const QuadMesh& m, const std::vector<Quad>& seeds,
   return out;
 }
 
+// The lassos in groups of those that share a quad, directly or through others; each group in
+// increasing order, the groups by their first lasso.
+std::vector<std::vector<std::size_t>> sharing_groups(const std::vector<Lasso>& lassos) {
+  std::vector<std::size_t> parent(lassos.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  auto root = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  thread_local StampMap<std::uint32_t> owner;
+  owner.clear();
+  for (std::size_t i = 0; i < lassos.size(); ++i)
+    for (Quad q : lassos[i].quads) {
+      bool fresh = false;
+      const std::uint32_t o = owner.get(q.idx(), static_cast<std::uint32_t>(i), &fresh);
+      if (fresh) continue;
+      const std::size_t a = root(i), b = root(o);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  std::vector<std::vector<std::size_t>> groups;
+  std::vector<std::size_t> index_of(lassos.size(), SIZE_MAX);
+  for (std::size_t i = 0; i < lassos.size(); ++i) {
+    const std::size_t r = root(i);
+    if (index_of[r] == SIZE_MAX) {
+      index_of[r] = groups.size();
+      groups.emplace_back();
+    }
+    groups[index_of[r]].push_back(i);
+  }
+  return groups;
+}
+
 PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls,
                        const PatchOptions& opt) {
   const QuadMesh& gm = j.mesh();
@@ -328,18 +361,17 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
     };
     std::vector<std::size_t> all(pull.lassos.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    if (pull.one_by_one) {
-      for (std::size_t i : all)
-        if (!attempt({i})) ++res.refused_lassos;
-      continue;
+    if (!pull.one_by_one) {
+      if (attempt(all)) continue;
+      if (all.size() == 1 || !pull.singly_if_refused) {
+        res.refused_lassos += all.size();
+        continue;
+      }
     }
-    if (attempt(all)) continue;
-    if (all.size() == 1 || !pull.singly_if_refused) {
-      res.refused_lassos += all.size();
-      continue;
-    }
-    for (std::size_t i : all)
-      if (!attempt({i})) ++res.refused_lassos;
+    // One by one, except lassos that share a quad (a corner quad two lassos share is gone after
+    // the first pull: they only stitch together).
+    for (const std::vector<std::size_t>& g : sharing_groups(local_lassos))
+      if (!attempt(g)) res.refused_lassos += g.size();
   }
   return res;
 }
