@@ -283,35 +283,67 @@ void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing
     in = std::move(in2);
     total = total2;
   }
+  // Drops and additions with every count kept up to date (each step looks at every candidate
+  // once: the set's total after flipping one is its total, that one's count, and the quads it
+  // shares with the set).
   std::vector<std::vector<int>> adj(n);
+  std::vector<std::uint8_t> self_conflict(n, 0);
   for (auto [a, b] : sp.conflicts) {
+    if (a == b) {
+      self_conflict[static_cast<std::size_t>(a)] = 1;
+      continue;
+    }
     adj[static_cast<std::size_t>(a)].push_back(b);
     adj[static_cast<std::size_t>(b)].push_back(a);
   }
+  std::vector<std::vector<std::pair<int, std::size_t>>> shares(n);
+  for (const Sharing& sh : sharing) {
+    shares[static_cast<std::size_t>(sh.a)].emplace_back(sh.b, sh.quads);
+    shares[static_cast<std::size_t>(sh.b)].emplace_back(sh.a, sh.quads);
+  }
+  std::vector<long long> shared_in(n, 0);  // quads shared with members of the set
+  std::vector<int> blocked(n, 0);          // members in conflict with it
+  long long raw = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (in[i]) {
+      raw += static_cast<long long>(cands[i]->removed);
+      for (auto [j, q] : shares[i]) {
+        shared_in[static_cast<std::size_t>(j)] += static_cast<long long>(q);
+        if (in[static_cast<std::size_t>(j)] && static_cast<std::size_t>(j) > i) raw -= static_cast<long long>(q);
+      }
+      for (int j : adj[i]) ++blocked[static_cast<std::size_t>(j)];
+    }
+  auto clamp = [](long long v) { return v > 0 ? static_cast<std::size_t>(v) : std::size_t{0}; };
+  total = clamp(raw);
   auto dist = [&](std::size_t t) { return t > sp.goal ? t - sp.goal : sp.goal - t; };
   for (int step = 0; step < static_cast<int>(2 * n) && miss(total) > 0; ++step) {
     int best = -1;
     std::size_t best_total = 0;
+    long long best_raw = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (total > hi ? !in[i] : in[i]) continue;
       if (!in[i]) {
         if (cands[i]->min_quality < sp.min_quality) continue;
-        bool free = true;
-        for (int b : adj[i]) free = free && !in[static_cast<std::size_t>(b)] && b != static_cast<int>(i);
-        if (!free) continue;
+        if (blocked[i] > 0 || self_conflict[i]) continue;
       }
-      in[i] ^= 1;
-      const std::size_t t = projected_total(cands, sharing, in);
-      in[i] ^= 1;
+      const long long d = static_cast<long long>(cands[i]->removed) - shared_in[i];
+      const long long r = in[i] ? raw - d : raw + d;
+      const std::size_t t = clamp(r);
       if (total < lo && t > hi) continue;  // adding must not jump over the window
       if (best < 0 || dist(t) < dist(best_total) ||
           (dist(t) == dist(best_total) && cands[i]->min_quality > cands[static_cast<std::size_t>(best)]->min_quality)) {
         best = static_cast<int>(i);
         best_total = t;
+        best_raw = r;
       }
     }
     if (best < 0) break;
-    in[static_cast<std::size_t>(best)] ^= 1;
+    const std::size_t k = static_cast<std::size_t>(best);
+    const long long sign = in[k] ? -1 : 1;
+    in[k] ^= 1;
+    for (auto [j, q] : shares[k]) shared_in[static_cast<std::size_t>(j)] += sign * static_cast<long long>(q);
+    for (int j : adj[k]) blocked[static_cast<std::size_t>(j)] += static_cast<int>(sign);
+    raw = best_raw;
     total = best_total;
   }
   sel.chosen.clear();
