@@ -5,6 +5,7 @@ add_library(quadlasso
   quadlasso/core/validity.cpp
   quadlasso/core/classify.cpp
   quadlasso/core/geometry.cpp
+  quadlasso/core/surface_shape.cpp
   quadlasso/dual/chords.cpp
   quadlasso/fields/transfer.cpp
   quadlasso/history/journal.cpp

@@ -21,6 +21,7 @@ add_executable(quadlasso_unit_tests
   unit/test_region_restore.cpp
   unit/test_fields.cpp
   unit/test_engine.cpp
+  unit/test_curved.cpp
 )
 target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_unit_tests PRIVATE quadlasso GTest::gtest_main)
@@ -46,6 +47,7 @@ add_executable(quadlasso_integration_tests
   integration/test_quality_view.cpp
   integration/test_views.cpp
   integration/test_embedded_periodic.cpp
+  integration/test_curved.cpp
   integration/test_terminal.cpp
   integration/test_gmsh_model.cpp
 )

@@ -116,14 +116,15 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("mesh", a->in, "the .msh to coarsen")->required();
   cmd->add_option("-o,--output", a->out, "the coarsened .msh to write")->required();
   cmd->add_option("--region", a->region,
-                  "quads that may change: box:x0,y0,x1,y1 | disk:cx,cy,r | physical:NAME_OR_TAG | surface:TAG | "
+                  "quads that may change: box:x0,y0,x1,y1 | box:x0,y0,z0,x1,y1,z1 | disk:cx,cy,r | ball:cx,cy,cz,r | physical:NAME_OR_TAG | surface:TAG | "
                   "elements:FILE (join several with +); give --region or --size-field");
   cmd->add_option("--size-field", a->size_field,
                   "the wanted element size instead of a region: a Gmsh MathEval expression in x, y, z, a .geo file whose "
                   "Background Field it is, or a .pos/.msh view");
   cmd->add_option("--trigger", a->trigger,
                   "with --size-field: a quad is too fine where the wanted size is at least this times its own (default 1.5)");
-  cmd->add_option("--geo", a->geo, "the .geo model the mesh was made from: boundary nodes slide on its exact curves");
+  cmd->add_option("--geo", a->geo, "the .geo model the mesh was made from: boundary nodes slide on its exact curves, nodes of curved "
+                  "surfaces go back onto its exact surfaces");
   cmd->add_option("--ratio", a->ratio, "share of the region's quads to remove (default 0.5)");
   cmd->add_option("--goal", a->goal, "number of quads to remove (instead of --ratio)");
   cmd->add_option("--tolerance", a->tolerance, "accepted distance from the goal, in quads (default 10% of the goal)");
@@ -204,6 +205,7 @@ Command register_coarsen(CLI::App& app, const GlobalOptions& global) {
       if (place_on_curves(doc.mesh, doc.nodes_put_on_curves, *geometry))
         warn(global, fmt::format("{}: some nodes put on embedded curves could not be moved onto the exact curve", a->in));
       geometry->check_mesh(doc.mesh, a->in);
+      use_geometry_normals(doc.mesh, *geometry);  // corners on curved faces signed against the CAD normal
       opt.geometry = geometry.get();
     }
     if (by_size) {

@@ -72,6 +72,9 @@ Command register_mesh(CLI::App& app, const GlobalOptions& global) {
       fmt::print("{}: {} quads, {} nodes, scaled Jacobian min {} mean {}, {} s ({}, {})\n", args->out, q.quads, q.nodes,
                  num(q.min_scaled_jacobian), num(q.mean_scaled_jacobian), num(info.seconds, 2), to_string(opt.algorithm),
                  info.recombination);
+    if (!global.quiet)
+      for (const SurfacePath& sp : info.surfaces)
+        fmt::print("  surface {}: {}{}\n", sp.surface, sp.path, sp.reason.empty() ? "" : " (" + sp.reason + ")");
     return 0;
   }};
 }

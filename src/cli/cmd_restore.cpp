@@ -70,7 +70,7 @@ Command register_restore(CLI::App& app, const GlobalOptions& global) {
                   "giving back the original mesh)");
   cmd->add_option("--region", a->region,
                   "undo only the edits whose footprint meets this region, and every later edit that depends on them: "
-                  "box:x0,y0,x1,y1 | disk:cx,cy,r | physical:NAME_OR_TAG | surface:TAG | elements:FILE (join with +); "
+                  "box:x0,y0,x1,y1 | box:x0,y0,z0,x1,y1,z1 | disk:cx,cy,r | ball:cx,cy,cz,r | physical:NAME_OR_TAG | surface:TAG | elements:FILE (join with +); "
                   "needs --log-out");
   cmd->add_option("--size-field", a->size_field,
                   "instead of --region: undo the edits where the field now wants the fine size (an original quad they "

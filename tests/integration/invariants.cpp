@@ -133,11 +133,29 @@ InvariantReport check_invariants(const MshDocument& before, const MshDocument& a
     const Node n(static_cast<std::uint32_t>(i));
     if (b.is_deleted(n) || b.classification(n).dim != GeomDim::curve) continue;
     const CurvePoint cp = curves.project_to_curve(b.classification(n).entity, b.position(n));
-    if ((cp.p - b.position(n)).norm() > 1e-9 * scale && off_curve++ < 5)
+    if ((cp.p - b.position(n)).norm() > (opt.curve_tolerance > 0 ? opt.curve_tolerance : 1e-9 * scale) && off_curve++ < 5)
       fail(fmt::format("curve node {} is {:.3g} off curve {}", b.tag(n), (cp.p - b.position(n)).norm(), b.classification(n).entity));
   }
+  // Nodes of curved surfaces stay on the surface: on the input's facets within twice their chordal
+  // error (a facet's middle lies farther from the smooth surface than its edges' sagitta).
+  std::size_t off_surface = 0;
+  bool curved = false;
+  for (const auto& [surface, info] : a.surfaces()) curved = curved || info.shape != nullptr;
+  for (std::size_t i = 0; i < b.node_capacity() && curved; ++i) {
+    const Node n(static_cast<std::uint32_t>(i));
+    if (b.is_deleted(n) || b.classification(n).dim != GeomDim::surface) continue;
+    const auto& shape = a.surface_info(b.classification(n).entity).shape;
+    if (!shape) continue;
+    const double d = (shape->closest(b.position(n)).p - b.position(n)).norm();
+    if (d > 2 * shape->chordal_error() + 1e-9 * scale && off_surface++ < 5)
+      fail(fmt::format("node {} is {:.3g} off surface {} (its facets' chordal error is {:.3g})", b.tag(n), d,
+                       b.classification(n).entity, shape->chordal_error()));
+  }
+  // The area: exact where surfaces are planar and boundaries straight; on curved surfaces the
+  // facets change with the nodes (up to the chordal error), here within 2 %.
+  const double area_tolerance = curved ? std::max(opt.area_tolerance, 2e-2) : opt.area_tolerance;
   const double area_a = summarize_quality(a).area, area_b = summarize_quality(b).area;
-  if (std::abs(area_b - area_a) > opt.area_tolerance * std::abs(area_a))
+  if (std::abs(area_b - area_a) > area_tolerance * std::abs(area_a))
     fail(fmt::format("area changed from {:.12g} to {:.12g}", area_a, area_b));
   if (before.header.physical_names.size() != after.header.physical_names.size()) fail("physical names changed");
   for (std::size_t i = 0; i < before.header.physical_names.size() && i < after.header.physical_names.size(); ++i) {

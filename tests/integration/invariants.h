@@ -22,6 +22,10 @@ struct InvariantOptions {
   double area_tolerance = 1e-9;
   //! Allow interior nodes of valence 6 or more only where the input had them already.
   bool no_new_high_valence = true;
+  //! How far a curve node may lie from the input's polyline of its curve; 0: 1e-9 times the
+  //! model's size. Runs with exact geometry slide nodes along the exact curve, off the polyline by
+  //! up to the polyline's chordal error.
+  double curve_tolerance = 0;
 };
 
 //! Invariants 1 (valid), 2 (local), 3 (geometry) of DESIGN.md. `region_tags`: Gmsh tags of the

@@ -382,7 +382,7 @@ TEST(BadInput, RegionMalformed) {
   const std::string in = s.mesh_input("disk.geo");
   s.freeze();
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"box:0,0,1", "expected 4 numbers"},      {"box:a,0,1,1", "'a' is not a number"},
+      {"box:0,0,1", "expected 4 or 6 numbers"},      {"box:a,0,1,1", "'a' is not a number"},
       {"box:0,0,1,1,2", "got 5"},               {"box:1,0,0,1", "x0 <= x1"},
       {"box:0,0,nan,1", "not a number"},        {"box:0,0,inf,1", "not a number"},
       {"disk:0,0,-1", "radius must be positive"}, {"disk:0,0,0", "radius must be positive"},

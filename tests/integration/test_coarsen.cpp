@@ -287,11 +287,18 @@ TEST_P(Sweep, InvariantsHoldForSeveralRegionsAndBothMethods) {
   const auto b = bounds(d.mesh);
   const Vec3 lo = b.min(), hi = b.max(), c = b.center(), size = hi - lo;
   const double tol = 1e-9;  // curved boundaries keep their nodes: the area is exact too
-  // An interior box, a box on the domain boundary, and every quad of the model.
-  const std::vector<std::string> regions{
+  // An interior box, a box on the domain boundary, and every quad of the model; for a 3-D shell
+  // the boxes take z too (and the interior one spans it, so that it meets the shell).
+  std::vector<std::string> regions{
       box_spec(lo.x() + 0.2 * size.x(), lo.y() + 0.2 * size.y(), c.x(), c.y() + 0.2 * size.y()),
       box_spec(lo.x() - 1, lo.y() - 1, lo.x() + 0.4 * size.x(), hi.y() + 1),
       box_spec(lo.x() - 1, lo.y() - 1, hi.x() + 1, hi.y() + 1)};
+  if (size.z() > 1e-6 * size.norm())
+    regions = {fmt::format("box:{},{},{},{},{},{}", lo.x() - 1, lo.y() - 1, lo.z() + 0.2 * size.z(), hi.x() + 1, hi.y() + 1,
+                           c.z() + 0.2 * size.z()),
+               fmt::format("box:{},{},{},{},{},{}", lo.x() - 1, lo.y() - 1, lo.z() - 1, lo.x() + 0.4 * size.x(), hi.y() + 1,
+                           hi.z() + 1),
+               fmt::format("box:{},{},{},{},{},{}", lo.x() - 1, lo.y() - 1, lo.z() - 1, hi.x() + 1, hi.y() + 1, hi.z() + 1)};
   for (const std::string& region : regions)
     for (const char* method : {"lasso", "adaptive-chord"}) coarsen_and_check(model_name, region, method, tol, {"--ratio", "0.4"});
 }

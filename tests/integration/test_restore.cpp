@@ -31,16 +31,18 @@ std::string param_name(const ::testing::TestParamInfo<std::string>& info) {
 }
 
 struct Box {
-  double x0, y0, x1, y1;
+  double x0, y0, x1, y1, z0, z1;
 };
 Box bounds(const QuadMesh& m) {
-  Box b{1e300, 1e300, -1e300, -1e300};
+  Box b{1e300, 1e300, -1e300, -1e300, 1e300, -1e300};
   for (std::size_t i = 0; i < m.node_capacity(); ++i) {
     const Vec3& p = m.position(Node(static_cast<std::uint32_t>(i)));
     b.x0 = std::min(b.x0, p.x());
     b.y0 = std::min(b.y0, p.y());
     b.x1 = std::max(b.x1, p.x());
     b.y1 = std::max(b.y1, p.y());
+    b.z0 = std::min(b.z0, p.z());
+    b.z1 = std::max(b.z1, p.z());
   }
   return b;
 }
@@ -49,6 +51,10 @@ Box bounds(const QuadMesh& m) {
 std::pair<std::string, std::string> regions_of(const std::string& mesh) {
   const Box b = bounds(read_document(mesh).mesh);
   const double w = b.x1 - b.x0, h = b.y1 - b.y0, cx = 0.5 * (b.x0 + b.x1);
+  const double d = b.z1 - b.z0, cz = 0.5 * (b.z0 + b.z1);
+  if (d > 1e-6 * std::hypot(w, h))  // a 3-D shell: below and above its middle in z
+    return {fmt::format("box:{},{},{},{},{},{}", b.x0 - 1, b.y0 - 1, b.z0 + 0.15 * d, b.x1 + 1, b.y1 + 1, cz),
+            fmt::format("box:{},{},{},{},{},{}", b.x0 - 1, b.y0 - 1, cz, b.x1 + 1, b.y1 + 1, b.z1 - 0.15 * d)};
   return {fmt::format("box:{},{},{},{}", b.x0 + 0.15 * w, b.y0 + 0.2 * h, cx, b.y1 - 0.2 * h),
           fmt::format("box:{},{},{},{}", cx, b.y0 + 0.2 * h, b.x1 - 0.15 * w, b.y1 - 0.2 * h)};
 }

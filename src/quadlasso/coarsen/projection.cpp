@@ -191,7 +191,7 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
       pts[k] = position(a.c[k]);
       for (std::size_t j = 0; j < k; ++j) degenerate |= a.c[j] == a.c[k];
     }
-    const double sj = degenerate ? -1.0 : scaled_jacobian(pts, m.normal(a.q));
+    const double sj = degenerate ? -1.0 : scaled_jacobian(m, m.surface(a.q), pts);
     p.min_quality = std::min(p.min_quality, sj);
     for (int n : a.c) {
       const int g = sc.nodes[static_cast<std::size_t>(n)].group;

@@ -26,7 +26,8 @@ std::string trim(std::string s) {
   return s.substr(b, e - b + 1);
 }
 
-std::vector<double> numbers(const std::string& spec, const std::string& body, std::size_t expected) {
+std::vector<double> numbers(const std::string& spec, const std::string& body, std::size_t expected,
+                            std::size_t or_expected = 0) {
   std::vector<double> v;
   std::stringstream ss(body);
   std::string item;
@@ -40,8 +41,12 @@ std::vector<double> numbers(const std::string& spec, const std::string& body, st
       throw SpecError(fmt::format("region '{}': '{}' is not a number", spec, item));
     v.push_back(x);
   }
-  if (v.size() != expected)
+  if (v.size() != expected && (or_expected == 0 || v.size() != or_expected)) {
+    if (or_expected)
+      throw SpecError(fmt::format("region '{}': expected {} or {} numbers separated by commas, got {}", spec, expected,
+                                  or_expected, v.size()));
     throw SpecError(fmt::format("region '{}': expected {} numbers separated by commas, got {}", spec, expected, v.size()));
+  }
   return v;
 }
 
@@ -54,8 +59,8 @@ bool parse_int(const std::string& s, long long& out) {
 void evaluate_one(const std::string& spec, const QuadMesh& m, const RegionContext& ctx, Region& r) {
   const auto colon = spec.find(':');
   if (colon == std::string::npos)
-    throw SpecError(fmt::format("region '{}': expected KIND:VALUES with KIND box, disk, physical, surface or elements",
-                                spec));
+    throw SpecError(fmt::format(
+        "region '{}': expected KIND:VALUES with KIND box, disk, ball, physical, surface or elements", spec));
   const std::string kind = trim(spec.substr(0, colon));
   const std::string body = trim(spec.substr(colon + 1));
   auto each_quad = [&](auto pred) {
@@ -65,13 +70,28 @@ void evaluate_one(const std::string& spec, const QuadMesh& m, const RegionContex
     }
   };
   if (kind == "box") {
+    const auto v = numbers(spec, body, 4, 6);
+    if (v.size() == 4) {
+      if (!(v[0] <= v[2]) || !(v[1] <= v[3]))
+        throw SpecError(fmt::format("region '{}': a box is x0,y0,x1,y1 with x0 <= x1 and y0 <= y1", spec));
+      each_quad([&](Quad q) {
+        const Vec3 c = m.centroid(q);
+        return c.x() >= v[0] && c.x() <= v[2] && c.y() >= v[1] && c.y() <= v[3];
+      });
+    } else {
+      if (!(v[0] <= v[3]) || !(v[1] <= v[4]) || !(v[2] <= v[5]))
+        throw SpecError(fmt::format(
+            "region '{}': a 3-D box is x0,y0,z0,x1,y1,z1 with x0 <= x1, y0 <= y1 and z0 <= z1", spec));
+      each_quad([&](Quad q) {
+        const Vec3 c = m.centroid(q);
+        return c.x() >= v[0] && c.x() <= v[3] && c.y() >= v[1] && c.y() <= v[4] && c.z() >= v[2] && c.z() <= v[5];
+      });
+    }
+  } else if (kind == "ball") {
     const auto v = numbers(spec, body, 4);
-    if (!(v[0] <= v[2]) || !(v[1] <= v[3]))
-      throw SpecError(fmt::format("region '{}': a box is x0,y0,x1,y1 with x0 <= x1 and y0 <= y1", spec));
-    each_quad([&](Quad q) {
-      const Vec3 c = m.centroid(q);
-      return c.x() >= v[0] && c.x() <= v[2] && c.y() >= v[1] && c.y() <= v[3];
-    });
+    if (!(v[3] > 0)) throw SpecError(fmt::format("region '{}': the radius must be positive", spec));
+    const Vec3 centre(v[0], v[1], v[2]);
+    each_quad([&](Quad q) { return (m.centroid(q) - centre).squaredNorm() <= v[3] * v[3]; });
   } else if (kind == "disk") {
     const auto v = numbers(spec, body, 3);
     if (!(v[2] > 0)) throw SpecError(fmt::format("region '{}': the radius must be positive", spec));
@@ -124,7 +144,7 @@ void evaluate_one(const std::string& spec, const QuadMesh& m, const RegionContex
     }
     each_quad([&](Quad q) { return tags.count(m.tag(q)) > 0; });
   } else {
-    throw SpecError(fmt::format("region '{}': unknown kind '{}' (use box, disk, physical, surface or elements)", spec, kind));
+    throw SpecError(fmt::format("region '{}': unknown kind '{}' (use box, disk, ball, physical, surface or elements)", spec, kind));
   }
 }
 

@@ -27,7 +27,9 @@ struct RegionContext {
 
 //! Parses and evaluates a region specification:
 //!   `box:x0,y0,x1,y1`  quads whose centroid has x0 <= x <= x1 and y0 <= y <= y1;
+//!   `box:x0,y0,z0,x1,y1,z1` the same in three coordinates (3-D shells);
 //!   `disk:cx,cy,r`     quads whose centroid is within r of (cx, cy) in x and y;
+//!   `ball:cx,cy,cz,r`  quads whose centroid is within r of (cx, cy, cz);
 //!   `physical:NAME_OR_TAG` quads of the surfaces in a physical group (dimension 2);
 //!   `surface:TAG`      quads of one surface entity;
 //!   `elements:FILE`    quads whose element tags are listed in FILE (one a line, # comments).

@@ -87,4 +87,40 @@ CurvePoint PolylineGeometry::project_to_curve(int curve, const Vec3& p) const {
   return best;
 }
 
+SurfacePoint place_on_surface(const QuadMesh& m, const Geometry* g, int surface, const Vec3& p) {
+  const SurfaceInfo& info = m.surface_info(surface);
+  SurfacePoint out;
+  out.p = p;
+  out.n = info.normal;
+  if (!info.shape) {
+    out.ok = true;
+    return out;
+  }
+  const SurfacePoint own = info.shape->closest(p);
+  if (g != nullptr) {
+    SurfacePoint exact = g->project_to_surface(surface, p);
+    if (exact.ok && exact.p.allFinite() && exact.n.allFinite()) {
+      if (own.ok && exact.n.dot(own.n) < 0) exact.n = -exact.n;
+      return exact;
+    }
+  }
+  return own.ok ? own : out;
+}
+
+void use_geometry_normals(QuadMesh& m, const Geometry& g) {
+  std::vector<std::pair<int, std::shared_ptr<const SurfaceShape>>> todo;
+  for (const auto& [s, info] : m.surfaces())
+    if (info.shape) todo.emplace_back(s, info.shape);
+  for (auto& [s, shape] : todo) {
+    std::vector<Vec3> n = shape->normals();
+    bool known = !n.empty();
+    for (std::size_t i = 0; i < n.size() && known; ++i) {
+      const SurfacePoint e = g.project_to_surface(s, shape->points()[i]);
+      known = e.ok && e.n.allFinite();
+      if (known) n[i] = e.n.dot(shape->normals()[i]) < 0 ? Vec3(-e.n) : e.n;
+    }
+    if (known) m.set_surface_shape(s, shape->with_normals(std::move(n)));
+  }
+}
+
 }  // namespace quadlasso

@@ -81,6 +81,10 @@ std::vector<BuildProblem> QuadMesh::finalize() {
   orient_surfaces(problems);
   link_all_twins(problems);
   update_surface_normals();
+  // The shape of each curved surface, from the quads as they are now (once: copies and later
+  // edits keep it, so it stays the surface the input mesh gave).
+  for (auto& [s, info] : surfaces_)
+    if (!info.planar && !info.shape) info.shape = SurfaceShape::of_mesh(*this, s);
   compute_all_canonical_out();
   finalized_ = true;
   return problems;
@@ -394,7 +398,22 @@ std::array<Vec3, 4> QuadMesh::points(Quad q) const {
   return {pos_[c[0].idx()], pos_[c[1].idx()], pos_[c[2].idx()], pos_[c[3].idx()]};
 }
 
-const Vec3& QuadMesh::normal(Quad q) const { return surface_info(quad_surface_[q.idx()]).normal; }
+Vec3 QuadMesh::normal(Quad q) const {
+  const SurfaceInfo& info = surface_info(quad_surface_[q.idx()]);
+  if (!info.shape) return info.normal;
+  return info.shape->normal_at(centroid(q));
+}
+
+Vec3 QuadMesh::normal_at(int surface, const Vec3& p) const {
+  const SurfaceInfo& info = surface_info(surface);
+  if (!info.shape) return info.normal;
+  return info.shape->normal_at(p);
+}
+
+void QuadMesh::set_surface_shape(int surface, std::shared_ptr<const SurfaceShape> shape) {
+  auto it = surfaces_.find(surface);
+  if (it != surfaces_.end() && !it->second.planar) it->second.shape = std::move(shape);
+}
 
 double QuadMesh::area(Quad q) const {
   const auto p = points(q);

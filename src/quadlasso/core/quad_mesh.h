@@ -24,11 +24,13 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "quadlasso/core/handles.h"
 #include "quadlasso/core/scratch.h"
+#include "quadlasso/core/surface_shape.h"
 #include "quadlasso/core/vec3.h"
 
 namespace quadlasso {
@@ -49,13 +51,15 @@ struct NodeClass {
   bool operator!=(const NodeClass& o) const { return !(*this == o); }
 };
 
-//! Per-surface facts the mesh needs: its unit normal (planar surfaces) and whether its quads are
-//! stored reversed with respect to the file.
+//! Per-surface facts the mesh needs: its unit normal (planar surfaces), whether its quads are
+//! stored reversed with respect to the file, and for a curved surface its shape (the facets of the
+//! mesh it was finalized with: what its corners are signed against and what moved nodes stay on).
 struct SurfaceInfo {
   Vec3 normal = Vec3::UnitZ();
   bool flipped = false;
   bool planar = true;
   double planarity_error = 0.0;  //!< largest node distance from the fitted plane
+  std::shared_ptr<const SurfaceShape> shape;  //!< curved surfaces only (null when planar)
 };
 
 //! A topology problem found while building the connectivity (finalize).
@@ -135,8 +139,12 @@ class QuadMesh {
   std::array<Node, 4> file_corners(Quad q) const;
   //! Corner positions in stored (counter-clockwise) order.
   std::array<Vec3, 4> points(Quad q) const;
-  //! The unit normal of the surface the quad lies on.
-  const Vec3& normal(Quad q) const;
+  //! The unit normal of the surface the quad lies on: the plane's normal, or on a curved surface
+  //! the surface's normal at the quad's centroid.
+  Vec3 normal(Quad q) const;
+  //! The unit normal of `surface` at p: the plane's normal, or on a curved surface its shape's
+  //! normal at the point of the shape closest to p. Corners are signed against it.
+  Vec3 normal_at(int surface, const Vec3& p) const;
   //! Signed area against the surface normal (negative when inverted).
   double area(Quad q) const;
   Vec3 centroid(Quad q) const;
@@ -209,6 +217,9 @@ class QuadMesh {
 
   //! Recomputes the normal of every surface from its quads (area-weighted).
   void update_surface_normals();
+  //! Replaces the shape of a curved surface (e.g. by one with the CAD model's normals); copies of
+  //! the mesh share it.
+  void set_surface_shape(int surface, std::shared_ptr<const SurfaceShape> shape);
 
  private:
   void link_all_twins(std::vector<BuildProblem>& problems);

@@ -28,6 +28,26 @@ Corners corners_of(const std::array<Vec3, 4>& p, const Vec3& n) {
   return c;
 }
 
+Corners corners_of(const std::array<Vec3, 4>& p, const std::array<Vec3, 4>& n) {
+  Corners c;
+  for (int i = 0; i < 4; ++i) {
+    c.e[i] = p[(i + 1) % 4] - p[i];
+    c.len[i] = c.e[i].norm();
+  }
+  for (int i = 0; i < 4; ++i) c.area[i] = n[i].dot(c.e[(i + 3) % 4].cross(c.e[i]));
+  return c;
+}
+
+double scaled_jacobian_of(const Corners& c) {
+  for (double l : c.len)
+    if (l < DBL_MIN) return 0.0;
+  double sj = DBL_MAX;
+  for (int i = 0; i < 4; ++i) sj = std::min(sj, c.area[i] / (c.len[i] * c.len[(i + 3) % 4]));
+  return sj;
+}
+
+QuadQuality quality_of(const Corners& c);
+
 }  // namespace
 
 double corner_scaled_jacobian(const std::array<Vec3, 4>& p, const Vec3& n, int i) {
@@ -38,18 +58,19 @@ double corner_scaled_jacobian(const std::array<Vec3, 4>& p, const Vec3& n, int i
   return n.dot(b.cross(a)) / (la * lb);
 }
 
-double scaled_jacobian(const std::array<Vec3, 4>& p, const Vec3& n) {
-  const Corners c = corners_of(p, n);
-  for (double l : c.len)
-    if (l < DBL_MIN) return 0.0;
-  double sj = DBL_MAX;
-  for (int i = 0; i < 4; ++i) sj = std::min(sj, c.area[i] / (c.len[i] * c.len[(i + 3) % 4]));
-  return sj;
+double scaled_jacobian(const std::array<Vec3, 4>& p, const Vec3& n) { return scaled_jacobian_of(corners_of(p, n)); }
+double scaled_jacobian(const std::array<Vec3, 4>& p, const std::array<Vec3, 4>& n) {
+  return scaled_jacobian_of(corners_of(p, n));
+}
+QuadQuality quad_quality(const std::array<Vec3, 4>& p, const Vec3& n) { return quality_of(corners_of(p, n)); }
+QuadQuality quad_quality(const std::array<Vec3, 4>& p, const std::array<Vec3, 4>& n) {
+  return quality_of(corners_of(p, n));
 }
 
-QuadQuality quad_quality(const std::array<Vec3, 4>& p, const Vec3& n) {
+namespace {
+
+QuadQuality quality_of(const Corners& c) {
   QuadQuality q;
-  const Corners c = corners_of(p, n);
   bool short_edge = false;
   for (double l : c.len) short_edge |= l < DBL_MIN;
   q.area = 0.25 * (c.area[0] + c.area[1] + c.area[2] + c.area[3]);
@@ -97,8 +118,32 @@ QuadQuality quad_quality(const std::array<Vec3, 4>& p, const Vec3& n) {
   return q;
 }
 
-double scaled_jacobian(const QuadMesh& m, Quad q) { return scaled_jacobian(m.points(q), m.normal(q)); }
-QuadQuality quad_quality(const QuadMesh& m, Quad q) { return quad_quality(m.points(q), m.normal(q)); }
+}  // namespace
+
+std::array<Vec3, 4> corner_normals(const QuadMesh& m, int surface, const std::array<Vec3, 4>& p) {
+  const SurfaceInfo& info = m.surface_info(surface);
+  if (!info.shape) return {info.normal, info.normal, info.normal, info.normal};
+  return {info.shape->normal_at(p[0]), info.shape->normal_at(p[1]), info.shape->normal_at(p[2]),
+          info.shape->normal_at(p[3])};
+}
+
+double corner_scaled_jacobian(const QuadMesh& m, int surface, const std::array<Vec3, 4>& p, int i) {
+  return corner_scaled_jacobian(p, m.normal_at(surface, p[static_cast<std::size_t>(i)]), i);
+}
+
+double scaled_jacobian(const QuadMesh& m, int surface, const std::array<Vec3, 4>& p) {
+  const SurfaceInfo& info = m.surface_info(surface);
+  if (!info.shape) return scaled_jacobian(p, info.normal);
+  return scaled_jacobian(p, corner_normals(m, surface, p));
+}
+
+double scaled_jacobian(const QuadMesh& m, Quad q) { return scaled_jacobian(m, m.surface(q), m.points(q)); }
+QuadQuality quad_quality(const QuadMesh& m, Quad q) {
+  const SurfaceInfo& info = m.surface_info(m.surface(q));
+  const auto p = m.points(q);
+  if (!info.shape) return quad_quality(p, info.normal);
+  return quad_quality(p, corner_normals(m, m.surface(q), p));
+}
 
 QualitySummary summarize_quality(const QuadMesh& m) {
   QualitySummary s;

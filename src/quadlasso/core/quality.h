@@ -3,7 +3,10 @@
 //! Quad quality metrics as the Verdict library defines them (scaled Jacobian, shape, condition,
 //! minimum and maximum angle, aspect ratio), with one deliberate difference: corner areas are
 //! signed against the *surface* normal, not the quad's own centre normal. Verdict's own formula
-//! reports a clockwise (inverted) square as perfect; here it scores -1.
+//! reports a clockwise (inverted) square as perfect; here it scores -1. On a planar surface that
+//! is the plane's normal; on a curved one, each corner is signed against the surface's normal at
+//! that corner (QuadMesh::normal_at: the CAD normal when the mesh was given one, the input's
+//! vertex normal otherwise), so a quad folded over on a cylinder or sphere scores negative too.
 
 #include <array>
 #include <cstddef>
@@ -32,6 +35,20 @@ QuadQuality quad_quality(const std::array<Vec3, 4>& p, const Vec3& n);
 double scaled_jacobian(const std::array<Vec3, 4>& p, const Vec3& n);
 //! The signed scaled Jacobian of corner i of the quad.
 double corner_scaled_jacobian(const std::array<Vec3, 4>& p, const Vec3& n, int i);
+
+//! The same with a unit normal per corner (corner i signed against n[i]).
+QuadQuality quad_quality(const std::array<Vec3, 4>& p, const std::array<Vec3, 4>& n);
+double scaled_jacobian(const std::array<Vec3, 4>& p, const std::array<Vec3, 4>& n);
+
+//! The normals the corners of a quad of `surface` with corners p are signed against: the plane's
+//! normal four times, or the curved surface's normal at each corner.
+std::array<Vec3, 4> corner_normals(const QuadMesh& m, int surface, const std::array<Vec3, 4>& p);
+//! The signed scaled Jacobian of corner i of a quad of `surface` with corners p (against the
+//! surface's normal at p[i]).
+double corner_scaled_jacobian(const QuadMesh& m, int surface, const std::array<Vec3, 4>& p, int i);
+//! The signed scaled Jacobian of a quad of `surface` with corners p, which need not be in the mesh
+//! (projected quads, smoothing candidates).
+double scaled_jacobian(const QuadMesh& m, int surface, const std::array<Vec3, 4>& p);
 
 double scaled_jacobian(const QuadMesh& m, Quad q);
 QuadQuality quad_quality(const QuadMesh& m, Quad q);

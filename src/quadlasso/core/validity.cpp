@@ -25,7 +25,6 @@ const char* to_string(Problem::Kind k) {
     case Problem::Kind::line_not_edge: return "line element off the quad mesh";
     case Problem::Kind::duplicate_line: return "duplicated line element";
     case Problem::Kind::line_gap: return "boundary edge without its line element";
-    case Problem::Kind::curved_surface: return "curved surface";
     case Problem::Kind::no_quads: return "no quads";
   }
   return "problem";
@@ -86,13 +85,6 @@ ValidityReport check_validity(const QuadMesh& m, const std::vector<BuildProblem>
   }
   if (m.n_quads() == 0) out.add({Problem::Kind::no_quads, {}, {}, "the mesh has no quadrilaterals"});
 
-  for (const auto& [s, info] : m.surfaces())
-    if (!info.planar)
-      out.add({Problem::Kind::curved_surface, {}, {},
-               fmt::format("surface {} is not planar (nodes up to {:.3g} off its plane); only planar surfaces "
-                           "are supported",
-                           s, info.planarity_error)});
-
   // Duplicates: the quads' sorted corner lists, sorted; a quad whose list an earlier quad has too
   // is that quad's duplicate (reported below, in quad order). Quads repeating a node are left out.
   std::vector<std::pair<std::array<std::uint32_t, 4>, std::uint32_t>> keys;
@@ -134,11 +126,11 @@ ValidityReport check_validity(const QuadMesh& m, const std::vector<BuildProblem>
       continue;
     }
     const auto p = m.points(q);
-    const Vec3& n = m.normal(q);
+    const std::array<Vec3, 4> n = corner_normals(m, m.surface(q), p);
     double worst = 2.0;
     int worst_corner = 0;
     for (int k = 0; k < 4; ++k) {
-      const double sj = corner_scaled_jacobian(p, n, k);
+      const double sj = corner_scaled_jacobian(p, n[static_cast<std::size_t>(k)], k);
       if (sj < worst || std::isnan(sj)) {  // NaN: geometry beyond the range of doubles
         worst = sj;
         worst_corner = k;

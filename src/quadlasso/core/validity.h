@@ -22,7 +22,6 @@ struct Problem {
     line_not_edge,        //!< a line element that is not an edge of the quad mesh
     duplicate_line,       //!< two line elements on the same edge
     line_gap,             //!< a boundary edge on a curve with line elements but without one
-    curved_surface,       //!< a surface that is not planar (not supported)
     no_quads,             //!< nothing to work on
   };
   Kind kind;

@@ -118,17 +118,20 @@ std::unique_ptr<GmshGeometry> GmshGeometry::of_current_model(GmshSession& sessio
 }
 
 void GmshGeometry::read_current_model() {
-  std::vector<std::pair<int, int>> curves, points;
+  std::vector<std::pair<int, int>> curves, points, surfaces;
   std::vector<double> box;
   const GmshOutcome o = gmsh_logged([&] {
     gmsh::model::getEntities(curves, 1);
     gmsh::model::getEntities(points, 0);
+    gmsh::model::getEntities(surfaces, 2);
     double x0, y0, z0, x1, y1, z1;
     gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
     box = {x0, y0, z0, x1, y1, z1};
   });
   if (!o.ok()) throw GmshError(fmt::format("cannot read the model {}: {}", path_, o.last_error()));
   if (curves.empty()) throw InputError(fmt::format("the model {} defines no curve", path_));
+  for (auto [dim, tag] : surfaces) surfaces_.push_back(tag);
+  std::sort(surfaces_.begin(), surfaces_.end());
   if (box.size() == 6) {
     const double d = std::sqrt((box[3] - box[0]) * (box[3] - box[0]) + (box[4] - box[1]) * (box[4] - box[1]) +
                                (box[5] - box[2]) * (box[5] - box[2]));
@@ -338,8 +341,41 @@ CurvePoint GmshGeometry::project_to_curve(int curve, const Vec3& p) const {
   return best;
 }
 
+SurfacePoint GmshGeometry::project_to_surface(int surface, const Vec3& p) const {
+  SurfacePoint out;
+  out.p = p;
+  if (!std::binary_search(surfaces_.begin(), surfaces_.end(), surface) || !p.allFinite()) return out;
+  std::vector<double> uv, xyz, n;
+  // Coarsening projects from several threads; Gmsh's API is not thread-safe.
+  const std::lock_guard<std::mutex> lock(gmsh_mutex_);
+  try {
+    std::string current;
+    gmsh::model::getCurrent(current);
+    if (current != model_) gmsh::model::setCurrent(model_);
+    gmsh::model::getParametrization(2, surface, {p.x(), p.y(), p.z()}, uv);
+    if (uv.size() != 2) return out;
+    gmsh::model::getValue(2, surface, uv, xyz);
+    gmsh::model::getNormal(surface, uv, n);
+  } catch (const std::string& s) {
+    throw GmshError(fmt::format("Gmsh cannot evaluate surface {} of {}: {}", surface, path_, s));
+  }
+  if (xyz.size() != 3 || n.size() != 3) return out;
+  const Vec3 x(xyz[0], xyz[1], xyz[2]), nn(n[0], n[1], n[2]);
+  const double len = nn.norm();
+  if (!x.allFinite() || !(len > 0) || !std::isfinite(len)) return out;
+  out.p = x;
+  out.n = nn / len;
+  out.ok = true;
+  return out;
+}
+
 void GmshGeometry::check_mesh(const QuadMesh& m, const std::string& mesh_name) const {
   const double tol = 1e-6 * size_;
+  for (const auto& [s, info] : m.surfaces())
+    if (info.shape && !std::binary_search(surfaces_.begin(), surfaces_.end(), s))
+      throw InputError(fmt::format("{} has quads on curved surface {}, which the model {} does not have: give the .geo the "
+                                   "mesh was made from",
+                                   mesh_name, s, path_));
   for (std::size_t i = 0; i < m.line_capacity(); ++i) {
     const Line l(static_cast<std::uint32_t>(i));
     if (m.is_deleted(l) || curves_.count(m.curve(l))) continue;
@@ -371,6 +407,13 @@ void GmshGeometry::check_mesh(const QuadMesh& m, const std::string& mesh_name) c
       const double d = (it->second - p).norm();
       if (!(d <= tol))
         throw InputError(fmt::format("node {} of {} lies {:.3g} away from point {} of the model {}: the mesh was not made "
+                                     "from this model",
+                                     m.tag(v), mesh_name, d, c.entity, path_));
+    } else if (m.surface_info(c.entity).shape) {
+      const SurfacePoint sp = project_to_surface(c.entity, p);
+      const double d = sp.ok ? (sp.p - p).norm() : std::numeric_limits<double>::infinity();
+      if (!(d <= tol))
+        throw InputError(fmt::format("node {} of {} lies {:.3g} away from surface {} of the model {}: the mesh was not made "
                                      "from this model",
                                      m.tag(v), mesh_name, d, c.entity, path_));
     }

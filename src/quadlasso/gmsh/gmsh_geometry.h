@@ -67,11 +67,17 @@ class GmshGeometry : public Geometry {
   bool exact() const override { return true; }
   //! A curve Gmsh calls a "Line", or whose samples all lie on the segment between its ends.
   bool straight(int curve) const override;
+  //! The orthogonal projection of p onto model surface `surface` (Gmsh's reparametrisation of p,
+  //! `getParametrization`, which is the closest point for OpenCASCADE faces; the point returned is
+  //! Gmsh's own S(u, v), so it lies on the surface) and Gmsh's normal there. About 50 µs a call:
+  //! used only for nodes of curved surfaces. May be called from several threads (Gmsh is called
+  //! under a lock).
+  SurfacePoint project_to_surface(int surface, const Vec3& p) const override;
 
   //! Refuses (InputError, input_format) a mesh that was not made from this model: a node or line
-  //! element on a curve the model lacks, a node on a model point it lacks, or a node farther than
-  //! 1e-6 times the model's size from the curve or point it is classified on. `mesh_name` names
-  //! the mesh in the message.
+  //! element on a curve the model lacks, a node on a model point it lacks, a curved surface the
+  //! model lacks, or a node farther than 1e-6 times the model's size from the curve, point or
+  //! curved surface it is classified on. `mesh_name` names the mesh in the message.
   void check_mesh(const QuadMesh& m, const std::string& mesh_name) const;
 
   const std::string& path() const { return path_; }
@@ -102,6 +108,7 @@ class GmshGeometry : public Geometry {
   mutable std::mutex gmsh_mutex_;
   std::map<int, Curve> curves_;
   std::map<int, Vec3> points_;
+  std::vector<int> surfaces_;  // the model's surface tags, increasing
   double size_ = 1;
 };
 

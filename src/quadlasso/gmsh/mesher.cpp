@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -143,6 +144,52 @@ std::string first_error(const std::string& output) {
   return {};
 }
 
+// Gmsh's error lines, each with the surface it was meshing when it logged it (0: none, i.e. not
+// while meshing a surface). Gmsh logs "Meshing surface N (...)" before each surface.
+std::vector<std::pair<int, std::string>> errors_by_surface(const std::string& output) {
+  std::vector<std::pair<int, std::string>> out;
+  std::istringstream in(output);
+  std::string line;
+  int surface = 0;
+  bool summary = false;
+  while (std::getline(in, line)) {
+    const auto at = line.find("Meshing surface ");
+    if (line.rfind("Info", 0) == 0 && at != std::string::npos) {
+      const std::string rest = line.substr(at + 16);
+      surface = std::atoi(rest.c_str());
+      if (rest.find(" order ") != std::string::npos || rest.find('(') == std::string::npos) surface = 0;
+      continue;
+    }
+    if (line.rfind("Info", 0) == 0 && line.find("Done meshing 2D") != std::string::npos) surface = 0;
+    if (line.rfind("Error", 0) == 0) {
+      const auto colon = line.find(':');
+      std::string msg = colon == std::string::npos ? line : line.substr(colon + 2);
+      // Gmsh's closing summary (dashes, "Mesh generation error summary", counts) repeats nothing new.
+      if (msg.find("error summary") != std::string::npos) summary = true;
+      if (summary || msg.find("----") == 0) continue;
+      out.emplace_back(surface, msg);
+    }
+  }
+  return out;
+}
+
+// Surfaces that have elements other than quads.
+std::vector<int> surfaces_with_non_quads(const MshFile& f) {
+  std::vector<int> out;
+  for (const MshElementBlock& b : f.element_blocks)
+    if (msh_element_dim(b.type) == 2 && b.type != msh_quad && !b.tags.empty() &&
+        std::find(out.begin(), out.end(), b.tag) == out.end())
+      out.push_back(b.tag);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string tag_list(const std::vector<int>& tags) {
+  std::string s;
+  for (std::size_t i = 0; i < tags.size(); ++i) s += (i ? ", " : "") + std::to_string(tags[i]);
+  return s;
+}
+
 std::size_t non_quads(const MshFile& f) {
   std::size_t n = 0;
   for (const MshElementBlock& b : f.element_blocks)
@@ -184,36 +231,101 @@ MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult
       {"simple full-quad", "Mesh.RecombinationAlgorithm=2;"},
       {"all-quad subdivision", "Mesh.RecombinationAlgorithm=3; Mesh.SubdivisionAlgorithm=1;"},
   };
-  std::string how;
-  std::size_t left_before = 0;
-  for (const Attempt& a : attempts) {
-    const RunOutcome r = run_gmsh({gmsh_program(), geo_path, "-2", "-format", "msh41", "-o", out, "-clscale",
-                                   fmt::format("{}", opt.size_factor), "-string", base + " " + a.options});
+  auto run = [&](const std::string& model, const std::string& options) {
+    const RunOutcome r = run_gmsh({gmsh_program(), model, "-2", "-format", "msh41", "-o", out, "-clscale",
+                                   fmt::format("{}", opt.size_factor), "-string", options});
     if (r.signal)
       throw GmshError(fmt::format("Gmsh crashed ({}) while meshing {} with the {} algorithm", strsignal(r.signal),
                                   geo_path, to_string(opt.algorithm)));
     if (r.exit_code == 127 && r.output.find("cannot run the gmsh program") != std::string::npos)
       throw GmshError(fmt::format("cannot run the gmsh program ({}): install Debian's gmsh package", gmsh_program()));
+    return r;
+  };
+  auto finish = [&](MshFile file, const std::string& how) {
+    if (result) {
+      result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      result->recombination = how;
+      if (how != attempts[0].name) result->warnings.push_back("all quads obtained by " + how);
+    }
+    return file;
+  };
+  std::size_t left_before = 0;
+  std::vector<int> refused;     // surfaces on which the first attempt failed
+  std::string refused_reason;
+  for (const Attempt& a : attempts) {
+    const RunOutcome r = run(geo_path, base + " " + a.options);
     const std::string err = first_error(r.output);
-    if (r.exit_code != 0 || !err.empty())
-      throw GmshError(err.empty() ? fmt::format("Gmsh failed on {} (exit status {})", geo_path, r.exit_code) : err);
+    if (r.exit_code != 0 || !err.empty()) {
+      // Errors Gmsh logged while meshing particular surfaces (full-quad recombination refused on
+      // a periodic face, or the frontal-quad algorithm failing there): those surfaces take the
+      // per-surface fallback. Any other error is the model's.
+      const auto errors = errors_by_surface(r.output);
+      bool all_on_surfaces = !errors.empty() && &a == &attempts[0];
+      for (const auto& [surface, msg] : errors) {
+        if (surface == 0) all_on_surfaces = false;
+        else if (std::find(refused.begin(), refused.end(), surface) == refused.end()) refused.push_back(surface);
+      }
+      if (!all_on_surfaces)
+        throw GmshError(err.empty() ? fmt::format("Gmsh failed on {} (exit status {})", geo_path, r.exit_code) : err);
+      refused_reason = errors.front().second;
+      std::sort(refused.begin(), refused.end());
+      break;
+    }
     MshFile file = read_msh(out);
     const std::size_t left = non_quads(file);
     if (left == 0) {
-      how = a.name;
+      std::string how = a.name;
       if (left_before) how += fmt::format(" (the previous recombination left {} other elements)", left_before);
-      if (result) {
-        result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        result->recombination = how;
-        if (a.name != attempts[0].name) result->warnings.push_back("all quads obtained by " + how);
-      }
-      return file;
+      return finish(std::move(file), how);
     }
     left_before = left;
   }
-  throw GmshError(fmt::format("Gmsh left {} elements that are not quadrangles in {}, even with its all-quad subdivision "
-                              "(does the .geo set its own Mesh.RecombinationAlgorithm or Mesh.SubdivisionAlgorithm?)",
-                              left_before, geo_path));
+  if (refused.empty())
+    throw GmshError(fmt::format("Gmsh left {} elements that are not quadrangles in {}, even with its all-quad subdivision "
+                                "(does the .geo set its own Mesh.RecombinationAlgorithm or Mesh.SubdivisionAlgorithm?)",
+                                left_before, geo_path));
+
+  // The fallback: the frontal algorithm (6; frontal-quad fails on the refused surfaces), blossom
+  // recombination (1; full-quad is refused there) and Gmsh's all-quad subdivision. Subdivision is
+  // one global option, so every surface gets it (the mesh stays conformal across their curves);
+  // and every surface takes the frontal algorithm, because frontal-quad and packing, followed by
+  // subdivision, were seen to give different meshes when only the length of the environment
+  // changed (a 3-D shell's planar face), and the same input must give the same mesh.
+  const RunOutcome r = run(geo_path, fmt::format("General.NumThreads=1; Mesh.Algorithm=6; Mesh.CrossFieldClosestPoint=0; "
+                                                 "Mesh.RecombineAll=1; Mesh.Binary=0; Mesh.RecombinationAlgorithm=1; "
+                                                 "Mesh.SubdivisionAlgorithm=1;"));
+  const std::string err = first_error(r.output);
+  if (r.exit_code != 0 || !err.empty()) {
+    const auto errors = errors_by_surface(r.output);
+    for (const auto& [surface, msg] : errors)
+      if (surface != 0)
+        throw GmshError(fmt::format("Gmsh cannot give surface {} of {} quadrangles: {} (and before, with {}: {})", surface,
+                                    geo_path, msg, attempts[0].name, refused_reason));
+    throw GmshError(err.empty() ? fmt::format("Gmsh failed on {} (exit status {})", geo_path, r.exit_code) : err);
+  }
+  MshFile file = read_msh(out);
+  const std::vector<int> left = surfaces_with_non_quads(file);
+  if (!left.empty())
+    throw GmshError(fmt::format("Gmsh cannot give surface{} {} of {} quadrangles: {} elements are not quadrangles even "
+                                "with its all-quad subdivision (before, with {}: {})",
+                                left.size() > 1 ? "s" : "", tag_list(left), geo_path, non_quads(file), attempts[0].name,
+                                refused_reason));
+  if (result) {
+    std::vector<int> all;
+    for (const MshEntity& e : file.entities)
+      if (e.dim == 2) all.push_back(e.tag);
+    std::sort(all.begin(), all.end());
+    for (int s : all) {
+      const bool fell = std::binary_search(refused.begin(), refused.end(), s);
+      result->surfaces.push_back({s, "frontal + blossom + all-quad subdivision",
+                                  fell ? "refused " + std::string(attempts[0].name) + ": " + refused_reason
+                                       : "with the others: subdivision is global"});
+    }
+  }
+  return finish(std::move(file), fmt::format("frontal + blossom + all-quad subdivision, as Gmsh refused {} on surface{} {} "
+                                             "({})",
+                                             attempts[0].name, refused.size() > 1 ? "s" : "", tag_list(refused),
+                                             refused_reason));
 }
 
 }  // namespace quadlasso

@@ -85,6 +85,7 @@ DocumentRunResult coarsen_document(GmshSession* session, MshDocument& doc, const
   }
   if (geometry) {
     geometry->check_mesh(doc.mesh, name);
+    use_geometry_normals(doc.mesh, *geometry);  // corners on curved faces signed against the CAD normal
     opt.geometry = geometry.get();
   }
   // A size field by spec is evaluated in a model of its own (or the .geo model given): never in

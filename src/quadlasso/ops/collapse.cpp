@@ -197,6 +197,10 @@ void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std
       Vec3 c = Vec3::Zero();
       for (Node v : g.nodes) c += m.position(v);
       g.target = c / static_cast<double>(g.nodes.size());
+      // On a curved surface the centroid lies inside it: back onto the surface (exact with a CAD
+      // model, the input facets otherwise).
+      if (g.cls.dim == GeomDim::surface && m.surface_info(g.cls.entity).shape)
+        g.target = place_on_surface(m, geometry, g.cls.entity, g.target).p;
     }
     if (fixed.size() == 1) {
       g.keep = fixed[0];

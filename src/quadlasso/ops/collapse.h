@@ -16,7 +16,8 @@
 //!   nodes of two different curves are never merged; nodes of one boundary curve merge only where
 //!   the curve is straight (elsewhere the boundary would lose area), nodes of an embedded curve
 //!   (no boundary node among them) anywhere;
-//! - otherwise the group meets at its centroid.
+//! - otherwise the group meets at its centroid, put back on the surface when it is curved (the
+//!   exact surface when `geometry` knows it, the input facets otherwise: place_on_surface).
 //! Line elements follow their nodes; a line whose two ends merge disappears.
 //! The edit is one transaction: a collapse that would leave an invalid mesh is refused and leaves
 //! the mesh exactly as it was.

@@ -166,6 +166,8 @@ std::string surface_color(std::size_t i) {
 struct PanelData {
   const SvgPanel* panel = nullptr;
   SvgViewFrame frame;
+  bool three_d = false;              // drawn in the axonometric view, back to front
+  std::vector<std::uint32_t> depth_order;  // 3-D: live quads, farthest first
   std::vector<double> u, v;          // projected node coordinates (model units), per node index
   std::vector<std::uint8_t> used;    // node is a corner of a live quad
   std::vector<double> sj;            // per quad index (live quads only meaningful)
@@ -195,7 +197,28 @@ PanelData analyse(const SvgPanel& p) {
   d.panel = &p;
   for (std::size_t i = 0; i < m.quad_capacity(); ++i)
     if (!m.is_deleted(Quad(static_cast<std::uint32_t>(i)))) d.quads.push_back(static_cast<std::uint32_t>(i));
-  d.frame = svg_view_frame(first_surface_normal(m, d.quads));
+  // 3-D when a surface is curved or two surfaces lie in different planes (opposite normals are
+  // the same plane, as in a bracket whose two legs run opposite ways).
+  const Vec3 n0 = first_surface_normal(m, d.quads);
+  for (std::uint32_t q : d.quads) {
+    const SurfaceInfo& info = m.surface_info(m.surface(Quad(q)));
+    if (!info.planar || std::abs(info.normal.dot(n0)) < 1 - 1e-9) {
+      d.three_d = true;
+      break;
+    }
+  }
+  const SvgViewFrame3d view = svg_view_frame_3d();
+  d.frame = d.three_d ? static_cast<SvgViewFrame>(view) : svg_view_frame(n0);
+  if (d.three_d) {
+    std::vector<std::pair<double, std::uint32_t>> depth;
+    depth.reserve(d.quads.size());
+    for (std::uint32_t q : d.quads) {
+      const double z = m.centroid(Quad(q)).dot(view.toward);
+      depth.emplace_back(std::isfinite(z) ? z : 0.0, q);
+    }
+    std::sort(depth.begin(), depth.end());
+    for (const auto& [z, q] : depth) d.depth_order.push_back(q);
+  }
   d.used.assign(m.node_capacity(), 0);
   for (std::uint32_t q : d.quads)
     for (Node c : m.corners(Quad(q)))
@@ -347,6 +370,39 @@ void draw_mesh(std::string& out, const PanelData& d, const Placement& at, SvgCol
   }
   out +=
       fmt::format("<g stroke=\"{}\" stroke-width=\"{}\" stroke-linejoin=\"round\">\n", quad_stroke_color, num(stroke));
+  if (d.three_d) {
+    // Back to front, in runs of one fill colour.
+    buckets.clear();
+    int run = -1, last = 0;
+    for (std::uint32_t q : d.depth_order) {
+      int key = 0;
+      switch (color) {
+        case SvgColor::quality: key = quality_key(d.sj[q]); break;
+        case SvgColor::surface: key = static_cast<int>(surface_index.at(m.surface(Quad(q)))); break;
+        case SvgColor::region: key = in_region(*d.panel, q) ? 1 : 0; break;
+      }
+      if (run < 0 || key != last) {
+        if (run >= 0) out += "</g>\n";
+        std::string fill;
+        switch (color) {
+          case SvgColor::quality: fill = quality_key_color(key); break;
+          case SvgColor::surface: fill = surface_color(static_cast<std::size_t>(key)); break;
+          case SvgColor::region: fill = key ? region_in_color : region_out_color; break;
+        }
+        out += fmt::format("<g fill=\"{}\">\n", fill);
+        run = 1;
+        last = key;
+      }
+      const auto c = m.corners(Quad(q));
+      out += "<polygon points=\"";
+      for (std::size_t i = 0; i < 4; ++i) {
+        if (i) out += ' ';
+        out += xy[c[i].idx()];
+      }
+      out += "\"/>\n";
+    }
+    if (run >= 0) out += "</g>\n";
+  }
   for (const auto& [key, qs] : buckets) {
     std::string fill;
     switch (color) {
@@ -516,6 +572,14 @@ SvgViewFrame svg_view_frame(const Vec3& n_in) {
   for (int i = 1; i < 3; ++i)
     if (std::abs(f.right[i]) > std::abs(f.right[k]) + 1e-12) k = i;
   if (f.right[k] < 0) f.right = -f.right;
+  return f;
+}
+
+SvgViewFrame3d svg_view_frame_3d() {
+  SvgViewFrame3d f;
+  const Vec3& e = f.toward;
+  f.up = (Vec3::UnitZ() - Vec3::UnitZ().dot(e) * e).normalized();
+  f.right = f.up.cross(e).normalized();
   return f;
 }
 

@@ -7,7 +7,9 @@
 //! Planar surfaces in any orientation are drawn in their own plane: the nodes of a panel are
 //! projected onto the plane of its first surface's normal (the live surface with the lowest tag),
 //! in a frame that depends on that normal only (see `svg_view_frame`), with the in-plane "up"
-//! axis drawn up. Non-planar meshes are drawn projected on that same plane.
+//! axis drawn up. A 3-D mesh (a curved surface, or planar surfaces in different planes: a shell)
+//! is drawn in an axonometric view instead (`svg_view_frame_3d`), its quads painted back to front
+//! (by the depth of their centroids), so that the near side of a shell hides the far side.
 //!
 //! The output is deterministic (same meshes and options give the same bytes: coordinates in
 //! pixels with two decimals at most, no time stamps) and compact (polygons grouped by fill
@@ -55,6 +57,13 @@ struct SvgViewFrame {
   Vec3 up = Vec3::UnitY();
 };
 SvgViewFrame svg_view_frame(const Vec3& n);
+//! The frame of 3-D meshes: seen from the direction `toward` (unit, from the model to the eye;
+//! +x, -y, +z by default, a view from the front right above), z drawn up. `toward` is the depth
+//! axis: larger values are nearer the eye.
+struct SvgViewFrame3d : SvgViewFrame {
+  Vec3 toward = Vec3(0.5, -0.7, 0.5).normalized();
+};
+SvgViewFrame3d svg_view_frame_3d();
 
 //! The fill colour ("#rrggbb") of a quad with signed scaled Jacobian `sj` in quality mode
 //! (quantised to hundredths); the inverted colour for sj <= 0.

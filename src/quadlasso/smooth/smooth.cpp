@@ -88,6 +88,8 @@ struct FreeNode {
   Range ring;              // closed fans only: a0, c0, a1, c1, ... (counter-clockwise)
   Range wake;              // other free nodes sharing a quad with this one
   Vec3 origin = Vec3::Zero();       // surface nodes: the plane the node moves in
+  int surface = 0;                  // surface nodes: the surface they lie on
+  bool curved = false;              // ... and it is curved: the node moves on its shape
   Vec3 n = Vec3::UnitZ(), t1 = Vec3::UnitX(), t2 = Vec3::UnitY();
 };
 
@@ -223,12 +225,16 @@ void Smoother::setup(const std::vector<Node>& listed, SmoothReport& report) {
                   knows(c.entity, m.position(v), h);
       }
     } else if (c.dim == GeomDim::surface && f.closed && !fan.empty()) {
-      // Planar surfaces only, and one surface around the node: it moves in that plane.
+      // One surface around the node: it moves in that plane, or on a curved surface on the
+      // surface's shape (and onto the exact surface when the geometry knows it: write()).
       const int sf = m.surface(fan.front());
-      movable = m.surface_info(sf).planar;
+      const SurfaceInfo& info = m.surface_info(sf);
+      movable = info.planar || info.shape != nullptr;
+      f.surface = sf;
+      f.curved = info.shape != nullptr;
       for (Quad q : fan) movable = movable && m.surface(q) == sf;
       f.origin = m.position(v);
-      f.n = m.normal(fan.front());
+      f.n = f.curved ? m.normal_at(sf, m.position(v)) : m.normal(fan.front());
       plane_basis(f.n, f.t1, f.t2);
     }
     if (!movable) {
@@ -362,6 +368,13 @@ bool Smoother::constrain(const FreeNode& f, const Vec3& c, Vec3& x, double& u) c
     if (!cp.p.allFinite()) return false;
     x = cp.p;
     u = cp.u;
+    return true;
+  }
+  if (f.curved) {
+    const SurfacePoint sp = m_->surface_info(f.surface).shape->closest(c);
+    if (!sp.ok) return false;
+    x = sp.p;
+    u = f.cls.u;
     return true;
   }
   const Vec3 d = c - f.origin;
@@ -613,7 +626,9 @@ void Smoother::write(Journal& j, SmoothReport& report) const {
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const FreeNode& f = nodes_[i];
     if (work_[i] == m_->position(f.v)) continue;
-    j.move_node(f.v, work_[i]);
+    // On a curved surface the node was moved on the input's shape: onto the exact surface now,
+    // when the geometry knows it (once per moved node: Gmsh's projection is slow).
+    j.move_node(f.v, f.curved ? place_on_surface(*m_, geo_, f.surface, work_[i]).p : work_[i]);
     if (f.on_curve) {
       // The parameter follows the node: the model's own one, or none (NaN) along a polyline.
       NodeClass c = f.cls;

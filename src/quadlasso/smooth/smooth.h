@@ -15,7 +15,8 @@
 //! area-weighted mean of its quads' centroids, the mean of the parallelogram completions of its
 //! quads (isoparametric), the angle-bisector rotation of Zhou and Shimada (interior nodes), the
 //! midpoint of its two curve neighbours (curve nodes), and each of these half way — constrained to
-//! the node's plane or projected onto its curve. The best candidate is taken only if, over the
+//! the node's plane (on a curved surface: projected onto the surface's shape, the input facets, and
+//! when written onto the exact surface if the geometry knows it) or projected onto its curve. The best candidate is taken only if, over the
 //! quads around the node, the worst scaled Jacobian does not drop and the number of inverted
 //! quads does not grow, so a valid fan stays valid (among such moves: a higher worst value, then
 //! fewer inverted quads, then a higher mean). Because a node's move changes only the quads around
@@ -52,8 +53,8 @@ struct SmoothReport {
   std::size_t inverted_before = 0, inverted_after = 0;  //!< of those quads, how many are not positive
   std::size_t skipped = 0;         //!< listed nodes that may not move: model points, curve nodes
                                    //!< the geometry does not know (or no geometry), boundary nodes
-                                   //!< not on a curve, nodes of non-planar surfaces or of more than
-                                   //!< one surface, deleted or isolated nodes
+                                   //!< not on a curve, nodes of more than one surface, deleted or
+                                   //!< isolated nodes
   int sweeps = 0;                  //!< sweeps actually made (fewer than asked when nothing moved)
   bool committed = true;           //!< false if the journal refused the transaction (nothing moved)
 };
