@@ -4,13 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "quadlasso/coarsen/region.h"
 #include "quadlasso/core/errors.h"
 #include "quadlasso/core/geometry.h"
 #include "quadlasso/core/quality.h"
 #include "quadlasso/core/validity.h"
+#include "quadlasso/report/svg.h"
 #include "unit/mesh_builders.h"
 
 using namespace quadlasso;
@@ -146,5 +149,46 @@ TEST(Region, ThreeDimensionalBoxAndBall) {
     parse_region("box:0,0,0,1,1", m);
   } catch (const SpecError& e) {
     EXPECT_NE(std::string(e.what()).find("expected 4 or 6 numbers"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Svg, A3DMeshIsDrawnInTheAxonometricViewBackToFront) {
+  QuadMesh m = half_cylinder(12, 4);
+  m.finalize();
+  const SvgViewFrame3d f = svg_view_frame_3d();
+  EXPECT_NEAR(f.right.dot(f.up), 0.0, 1e-12);
+  EXPECT_NEAR(f.right.dot(f.toward), 0.0, 1e-12);
+  EXPECT_NEAR(f.up.dot(f.toward), 0.0, 1e-12);
+  EXPECT_GT(f.up.z(), 0.0);
+  const std::string svg = render_svg({SvgPanel{&m, "half cylinder", {}}}, {});
+  EXPECT_EQ(svg, render_svg({SvgPanel{&m, "half cylinder", {}}}, {}));
+  // The polygons, in the order drawn, with the centres of the quads sorted by depth: the pixel
+  // centre of the k-th polygon is the projected centre of the k-th farthest quad, up to the
+  // picture's scale and offset (pixel y runs down).
+  std::vector<std::pair<double, Quad>> depth;
+  for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    depth.emplace_back(m.centroid(q).dot(f.toward), q);
+  }
+  std::sort(depth.begin(), depth.end());
+  std::vector<std::array<double, 2>> drawn;
+  const std::string key = "<polygon points=\"";
+  for (std::size_t pos = svg.find(key); pos != std::string::npos; pos = svg.find(key, pos + 1)) {
+    std::string pts = svg.substr(pos + key.size(), svg.find('"', pos + key.size()) - pos - key.size());
+    std::replace(pts.begin(), pts.end(), ',', ' ');
+    std::istringstream in(pts);
+    double x, y, sx = 0, sy = 0;
+    int n = 0;
+    while (in >> x >> y) sx += x, sy += y, ++n;
+    drawn.push_back({sx / n, sy / n});
+  }
+  ASSERT_EQ(drawn.size(), m.n_quads());
+  const Vec3 c0 = m.centroid(depth[0].second), c1 = m.centroid(depth.back().second);
+  const double scale = (drawn.back()[0] - drawn[0][0]) / (c1 - c0).dot(f.right);
+  ASSERT_GT(scale, 0.0);
+  for (std::size_t k = 0; k < drawn.size(); ++k) {
+    const Vec3 c = m.centroid(depth[k].second) - c0;
+    EXPECT_NEAR(drawn[k][0] - drawn[0][0], scale * c.dot(f.right), 0.05) << k;
+    EXPECT_NEAR(drawn[k][1] - drawn[0][1], -scale * c.dot(f.up), 0.05) << k;
   }
 }
