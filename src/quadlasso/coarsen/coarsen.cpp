@@ -439,6 +439,18 @@ struct PullTally {
   //! that removes more than that is held back (the real pull removed more than projected).
   std::vector<std::size_t> room;
   std::size_t edge_swaps = 0, face_opens = 0, templates = 0;
+  //! Adds what a repair round pulled (its refusals are not the pass's: those lassos were not
+  //! chosen by the selection).
+  void add_pulled(const PullTally& o) {
+    pulled += o.pulled;
+    removed += o.removed;
+    projected += o.projected;
+    overestimated += o.overestimated;
+    held_back += o.held_back;
+    edge_swaps += o.edge_swaps;
+    face_opens += o.face_opens;
+    templates += o.templates;
+  }
 };
 
 // Pulls the clusters through patches: big clusters one at a time, small ones in batches of
@@ -910,15 +922,8 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       PullTally second;
       second.room = tally.room;
       pull_clusters(ctx, again, movable, pr, second);
-      tally.held_back += second.held_back;
       pr.repaired += second.pulled;
-      tally.pulled += second.pulled;
-      tally.removed += second.removed;
-      tally.projected += second.projected;
-      tally.overestimated += second.overestimated;
-      tally.edge_swaps += second.edge_swaps;
-      tally.face_opens += second.face_opens;
-      tally.templates += second.templates;
+      tally.add_pulled(second);
       pr.chosen += picked.size();
     }
   }
