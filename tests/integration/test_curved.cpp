@@ -127,22 +127,7 @@ void coarsen_and_measure(const Case& c, bool with_geo) {
   // chordal error (they are measured on the exact curve below, as on both surfaces they bound).
   InvariantOptions opt;
   if (with_geo) opt.curve_tolerance = chordal_error(before.mesh, c.exact);
-  // A later pass counts the quads that corner operations made as region quads, and those may
-  // touch the first ring outside the region: its nodes may then be smoothed, so the quads left
-  // bit for bit are those two rings out. The region given to the check is the region and its
-  // first ring.
-  std::set<std::size_t> grown = region;
-  {
-    std::set<std::size_t> region_nodes;
-    const QuadMesh& a = before.mesh;
-    for (std::size_t i = 0; i < a.quad_capacity(); ++i)
-      if (region.count(a.tag(Quad(static_cast<std::uint32_t>(i)))))
-        for (Node v : a.corners(Quad(static_cast<std::uint32_t>(i)))) region_nodes.insert(a.tag(v));
-    for (std::size_t i = 0; i < a.quad_capacity(); ++i)
-      for (Node v : a.corners(Quad(static_cast<std::uint32_t>(i))))
-        if (region_nodes.count(a.tag(v))) grown.insert(a.tag(Quad(static_cast<std::uint32_t>(i))));
-  }
-  const InvariantReport inv = check_invariants(before, after, grown, opt);
+  const InvariantReport inv = check_invariants(before, after, region, opt);
   EXPECT_TRUE(inv.ok()) << inv.text();
   // On the surface: the exact one with --geo, the input's facets (within their chordal error)
   // without.

@@ -97,7 +97,9 @@ TEST(EdgeTable, AgreesWithAStdMapForBatchesOfEverySize) {
         const std::uint32_t* got = t.find(key);
         auto it = ref.find(key);
         ASSERT_EQ(got != nullptr, it != ref.end());
-        if (got) EXPECT_EQ(*got, it->second);
+        if (got) {
+          EXPECT_EQ(*got, it->second);
+        }
       }
   }
 }

@@ -373,7 +373,23 @@ struct PassContext {
   const CoarsenOptions& opt;
   const Geometry* geometry;
   PlanOptions po;
+  //! The nodes the run may move, per node index (beyond the end: made by the run, so movable):
+  //! those of the quads the run was asked to change. A pass moves only nodes of its parts' quads
+  //! that are also in this set, so that quads a corner operation made with a node of the region's
+  //! first outer ring do not let a later pass move that node.
+  const std::vector<std::uint8_t>* run_nodes = nullptr;
 };
+
+// The nodes of the quads marked in `in` (see PassContext::run_nodes).
+std::vector<std::uint8_t> nodes_of(const QuadMesh& m, const std::vector<std::uint8_t>& in) {
+  std::vector<std::uint8_t> nodes(m.node_capacity(), 0);
+  for (std::size_t i = 0; i < in.size() && i < m.quad_capacity(); ++i) {
+    const Quad q(static_cast<std::uint32_t>(i));
+    if (!in[i] || m.is_deleted(q)) continue;
+    for (int k = 0; k < 4; ++k) nodes[m.corner(q, k).idx()] = 1;
+  }
+  return nodes;
+}
 
 int thread_count(const CoarsenOptions& opt) { return opt.threads > 0 ? opt.threads : hardware_threads(); }
 
@@ -632,13 +648,18 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   auto rank = [&](double quality, double floor) { return quality < floor - kFloorSlack ? uncertain : quality + (asked - floor); };
   const bool adaptive = opt.method == CoarsenMethod::adaptive_chord;
 
-  // Which part each quad is in (1-based), and the nodes that may move: those of region quads.
+  // Which part each quad is in (1-based), and the nodes that may move: those of region quads that
+  // the run may move.
   std::vector<std::int32_t> label(m.quad_capacity(), 0);
   std::vector<std::uint8_t> movable(m.node_capacity(), 0);
+  const std::vector<std::uint8_t>* run_nodes = ctx.run_nodes;
   for (std::size_t p = 0; p < parts.size(); ++p)
     for (Quad q : parts[p].quads) {
       label[q.idx()] = static_cast<std::int32_t>(p + 1);
-      for (int k = 0; k < 4; ++k) movable[m.corner(q, k).idx()] = 1;
+      for (int k = 0; k < 4; ++k) {
+        const std::size_t v = m.corner(q, k).idx();
+        if (run_nodes == nullptr || v >= run_nodes->size() || (*run_nodes)[v]) movable[v] = 1;
+      }
     }
 
   // Candidates, part by part (in parallel).
@@ -992,6 +1013,7 @@ CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& opt) {
   rep.quads_before = m.n_quads();
   rep.min_quality = rep.lowest_floor = opt.min_quality;
   Setup su = setup(m, opt);
+  const std::vector<std::uint8_t> run_nodes = nodes_of(m, region.in);
 
   rep.stop_reason = "the goal is met";
   for (int pass = 1; opt.max_passes <= 0 || pass <= opt.max_passes; ++pass) {
@@ -1001,7 +1023,7 @@ CoarsenReport coarsen(Journal& j, Region region, const CoarsenOptions& opt) {
     pr.journal_mark = j.mark();
     region.in.resize(m.quad_capacity(), 1);  // quads made by operations belong to the region
     region_quality(m, region, pr.min_quality_before, pr.mean_quality_before);
-    PassContext ctx{j, opt, su.geometry, su.po};
+    PassContext ctx{j, opt, su.geometry, su.po, &run_nodes};
     std::vector<Part> parts(1);
     for (std::size_t i = 0; i < m.quad_capacity(); ++i)
       if (region.in[i] && !m.is_deleted(Quad(static_cast<std::uint32_t>(i)))) parts[0].quads.push_back(Quad(static_cast<std::uint32_t>(i)));
@@ -1166,6 +1188,7 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
   // pass moves its nodes; it may then look too fine, but it lies outside the region the run may
   // change, and so do its neighbours.
   const std::vector<std::uint8_t> fine_at_start = fine;
+  const std::vector<std::uint8_t> run_nodes = nodes_of(m, fine);
   rep.stop_reason = "every part is within tolerance of its goal";
   bool done = false;
   for (int pass = 1; opt.max_passes <= 0 || pass <= opt.max_passes; ++pass) {
@@ -1203,7 +1226,7 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
     Region region;
     region.in = fine;
     region_quality(m, region, pr.min_quality_before, pr.mean_quality_before);
-    PassContext ctx{j, opt, su.geometry, su.po};
+    PassContext ctx{j, opt, su.geometry, su.po, &run_nodes};
     run_pass(ctx, parts, pr);
     region.in.resize(m.quad_capacity(), 1);
     region_quality(m, region, pr.min_quality_after, pr.mean_quality_after);

@@ -295,6 +295,9 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
     const Node g = res.sub.node[i];
     const bool region = opt.movable == nullptr || g.idx() >= opt.movable->size() || (*opt.movable)[g.idx()] != 0;
     movable[i] = !res.sub.frozen[i] && region;
+    // A node the run may not move (outside the region: a quad a corner operation made may have it)
+    // is kept where it is if a stitch merges it, like a model point.
+    if (!region) lm.set_fixed(Node(static_cast<std::uint32_t>(i)));
   }
   thread_local StampMap<std::uint32_t> local;
   local.clear();

@@ -678,7 +678,9 @@ void QuadMesh::extract(const std::vector<Quad>& quads, const std::vector<Line>& 
   for (std::uint32_t i = 0; i < quads.size(); ++i) {
     const Quad q = quads[i];
     for (std::uint32_t k = 0; k < 4; ++k) {
-      c.corner_[i * 4 + k] = Node(*local_node.find(corner_[q.idx() * 4 + k].idx()));
+      const std::uint32_t* lc = local_node.find(corner_[q.idx() * 4 + k].idx());  // every corner is in out.node
+      assert(lc != nullptr);
+      c.corner_[i * 4 + k] = Node(lc != nullptr ? *lc : 0);
       const HalfEdge t = twin_[q.idx() * 4 + k];
       const std::uint32_t* tq = t.is_valid() ? local_quad.find(quad_of(t).idx()) : nullptr;
       c.twin_[i * 4 + k] = tq != nullptr ? HalfEdge(*tq * 4 + static_cast<std::uint32_t>(corner_of(t))) : HalfEdge();
