@@ -57,6 +57,10 @@ target_compile_definitions(quadlasso_integration_tests PRIVATE
   QUADLASSO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   QUADLASSO_CLI="$<TARGET_FILE:quadlasso_cli>")
 add_dependencies(quadlasso_integration_tests quadlasso_cli)
+# The model sweeps list geo/*.geo when the tests are discovered (after linking): a model added,
+# removed or changed re-runs the configuration and relinks, so that ctest's list follows geo/.
+file(GLOB quadlasso_geo_models CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/geo/*.geo)
+set_property(TARGET quadlasso_integration_tests APPEND PROPERTY LINK_DEPENDS ${quadlasso_geo_models})
 quadlasso_warnings(quadlasso_integration_tests)
 gtest_discover_tests(quadlasso_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
