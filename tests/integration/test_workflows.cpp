@@ -11,6 +11,7 @@
 #include <set>
 #include <tuple>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "integration/support.h"
@@ -45,6 +46,13 @@ std::string second_line(const std::string& path) {
 }
 
 std::size_t lines_of(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+
+// 12345 as the tables print it: "12,345".
+std::string with_commas(std::size_t n) {
+  std::string d = std::to_string(n);
+  for (int i = static_cast<int>(d.size()) - 3; i > 0; i -= 3) d.insert(static_cast<std::size_t>(i), ",");
+  return d;
+}
 
 }  // namespace
 
@@ -329,4 +337,37 @@ TEST(Workflows, MovingFrontKeepsTheFrontOriginalAndEndsWithTheOriginalMesh) {
   ASSERT_EQ(last.views.size(), 1u);
   EXPECT_EQ(last.views[0].name(), "phi");
   EXPECT_EQ(last.views[0].tags.size(), last.mesh.n_nodes());
+}
+
+TEST(Workflows, ReachTabulatesEachRunFromItsReport) {
+  // One small model: the table's rows are the reports' figures, and the three forms of the size
+  // field (expression, .geo Box field, view) ask the same sizes, so they coarsen the same way.
+  const std::string dir = scratch_dir("reach");
+  const RunResult r = run_program({workflow("reach"), "-o", dir, model("tilted-plate.geo")}, in_workflow_env());
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::string m = dir + "/tilted-plate";
+  for (const char* f : {"size.expr", "fields.geo", "view.pos", "ratio.json", "expression.json", "geo.json", "view.json"})
+    EXPECT_TRUE(exists(m + "/" + f)) << f;
+  auto report = [&](const std::string& run) { return nlohmann::json::parse(read_text(m + "/" + run + ".json")); };
+  const nlohmann::json ratio = report("ratio"), expr = report("expression"), geo = report("geo"), view = report("view");
+  EXPECT_EQ(expr["size_field"]["kind"], "expression");
+  EXPECT_EQ(geo["size_field"]["kind"], "geo");
+  EXPECT_EQ(view["size_field"]["kind"], "view");
+  EXPECT_GT(expr["removed"].get<long>(), 0);
+  for (const nlohmann::json* other : {&geo, &view}) {
+    EXPECT_EQ((*other)["goal"], expr["goal"]);
+    EXPECT_EQ((*other)["removed"], expr["removed"]);
+    EXPECT_EQ((*other)["passes"].size(), expr["passes"].size());
+  }
+  const std::size_t quads = read_document(m + "/fine.msh").mesh.n_quads();
+  EXPECT_EQ(ratio["quads_before"].get<std::size_t>(), quads);
+  const std::string table = read_text(dir + "/table.md");
+  EXPECT_NE(r.out.find(table), std::string::npos) << "the table printed is not table.md";
+  const std::string ratio_row = fmt::format("| tilted-plate | {} | `--ratio` | {} | {} | ", with_commas(quads),
+                                            with_commas(ratio["goal"].get<std::size_t>()), with_commas(ratio["removed"].get<std::size_t>()));
+  EXPECT_NE(table.find(ratio_row), std::string::npos) << ratio_row << "\n" << table;
+  const std::string field_row = fmt::format("| | | expression = `.geo` field = view | {} | {} | ", with_commas(expr["goal"].get<std::size_t>()),
+                                            with_commas(expr["removed"].get<std::size_t>()));
+  EXPECT_NE(table.find(field_row), std::string::npos) << field_row << "\n" << table;
+  EXPECT_NE(read_text(dir + "/passes.md").find("| tilted-plate | `--ratio` | "), std::string::npos);
 }
