@@ -702,16 +702,22 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     pl.plain_ok = !adaptive && pj.legal && pl.plain_removed > 0;
   });
   // (planned in patches, in parallel: a plan tries its operations for real, on its own copy)
+  // (up to plan_budget lasso quads a pass, in the order the lassos were found)
   std::vector<std::size_t> to_plan;
   std::size_t planned = 0;
   for (std::size_t i = 0; i < lassos.size(); ++i) {
     const Projection& pj = lassos[i].plain;
     if (!pj.legal || !po.ops.any()) continue;
     const bool short_of = pj.min_quality < lassos[i].floor - kFloorSlack || pj.max_valence >= 6 || po.ops.everywhere || po.ops.straighten;
-    if (!short_of || planned >= opt.plan_budget) continue;
+    if (!short_of) continue;
+    if (planned >= opt.plan_budget) {
+      ++pr.plans_skipped;
+      continue;
+    }
     planned += lassos[i].lasso.size();
     to_plan.push_back(i);
   }
+  pr.planned += to_plan.size();
   j.build_line_index();
   parallel_for(to_plan.size(), threads, [&](std::size_t k) {
     PassLasso& pl = lassos[to_plan[k]];

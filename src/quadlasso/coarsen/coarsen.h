@@ -83,10 +83,13 @@ struct CoarsenOptions {
 struct PassReport {
   int pass = 0;
   std::size_t candidates = 0, feasible = 0, chosen = 0, pulled = 0, refused = 0;
-  std::size_t repaired = 0;
+  std::size_t repaired = 0;  //!< lassos pulled in the repair round (kept out by a chosen one that was refused)
   //! Lassos whose real pull would have taken their part past goal + tolerance (it removed more
   //! than projected), left for a later pass.
-  std::size_t held_back = 0;  //!< lassos pulled in the repair round (kept out by a chosen one that was refused)
+  std::size_t held_back = 0;
+  //! Lassos short of their floor whose corner operations were planned, and those left unplanned
+  //! (offered plain only) because the pass's planning budget was spent on shorter ones.
+  std::size_t planned = 0, plans_skipped = 0;
   //! How the projection compared with the real pulls: quads the pulled lassos were projected to
   //! remove (to compare with `removed`), and pulls that left a quality more than 0.05 below their
   //! projected one (`refused` counts those that fell below the floor).

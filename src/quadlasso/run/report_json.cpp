@@ -32,6 +32,8 @@ nlohmann::json coarsen_report_json(const CoarsenReport& r) {
     pj["refused"] = p.refused;
     pj["repaired"] = p.repaired;
     pj["held_back"] = p.held_back;
+    pj["planned"] = p.planned;
+    pj["plans_skipped"] = p.plans_skipped;
     pj["projection"] = {{"removed", p.projected_removed}, {"quality_overestimated", p.quality_overestimated}};
     pj["removed"] = p.removed;
     pj["operations"] = {{"edge_swap", p.edge_swaps}, {"face_open", p.face_opens}, {"template", p.templates}};
