@@ -702,22 +702,35 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     pl.plain_ok = !adaptive && pj.legal && pl.plain_removed > 0;
   });
   // (planned in patches, in parallel: a plan tries its operations for real, on its own copy)
-  // (up to plan_budget lasso quads a pass, in the order the lassos were found)
+  // A plan tries operations at each corner that projects short, re-projecting the lasso each
+  // time: its cost grows as the square of the lasso's length, and long lassos are the ones it
+  // helps least (on the frontal plates every lasso chosen with operations had at most 17 quads).
+  // So the lassos short of their floor are planned shortest first while the squares of their
+  // lengths add up to at most plan_budget per region quad (and at least plan_budget_min): a
+  // pass's planning costs at most a constant per region quad. The rest are offered plain.
   std::vector<std::size_t> to_plan;
-  std::size_t planned = 0;
+  std::size_t region_quads = 0;
+  for (const Part& part : parts) region_quads += part.quads.size();
   for (std::size_t i = 0; i < lassos.size(); ++i) {
     const Projection& pj = lassos[i].plain;
     if (!pj.legal || !po.ops.any()) continue;
     const bool short_of = pj.min_quality < lassos[i].floor - kFloorSlack || pj.max_valence >= 6 || po.ops.everywhere || po.ops.straighten;
-    if (!short_of) continue;
-    if (planned >= opt.plan_budget) {
-      ++pr.plans_skipped;
-      continue;
-    }
-    planned += lassos[i].lasso.size();
-    to_plan.push_back(i);
+    if (short_of) to_plan.push_back(i);
   }
-  pr.planned += to_plan.size();
+  std::stable_sort(to_plan.begin(), to_plan.end(),
+                   [&](std::size_t a, std::size_t b) { return lassos[a].lasso.size() < lassos[b].lasso.size(); });
+  const double budget = std::max(opt.plan_budget_min, opt.plan_budget * static_cast<double>(region_quads));
+  double spent = 0;
+  std::size_t kept = 0;
+  for (; kept < to_plan.size(); ++kept) {
+    const double len = static_cast<double>(lassos[to_plan[kept]].lasso.size());
+    if (spent + len * len > budget) break;
+    spent += len * len;
+  }
+  pr.planned += kept;
+  pr.plans_skipped += to_plan.size() - kept;
+  to_plan.resize(kept);
+  std::sort(to_plan.begin(), to_plan.end());
   j.build_line_index();
   parallel_for(to_plan.size(), threads, [&](std::size_t k) {
     PassLasso& pl = lassos[to_plan[k]];

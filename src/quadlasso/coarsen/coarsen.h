@@ -71,9 +71,12 @@ struct CoarsenOptions {
   //! Threads for projection, selection and the pulls (in patches); 0: every core. The result
   //! does not depend on it, bit for bit.
   int threads = 0;
-  //! Lasso quads a pass may spend planning corner operations for candidates whose plain stitch
-  //! projects short of min_quality (each planned for real, through the journal, and undone).
-  std::size_t plan_budget = 200'000;
+  //! Planning corner operations for candidates whose plain stitch projects short of their floor
+  //! (each planned for real, through the journal, and undone) costs about the square of the
+  //! lasso's length: a pass plans them shortest first while the squares add up to at most
+  //! plan_budget per region quad, or plan_budget_min.
+  double plan_budget = 16;
+  double plan_budget_min = 250'000;
   //! Curve geometry for sliding boundary nodes; null: the input mesh's polylines are used.
   const Geometry* geometry = nullptr;
   //! Called after each pass (pass number, quads removed so far, quads left in the region).
