@@ -39,6 +39,7 @@ add_executable(quadlasso_integration_tests
   integration/test_faults.cpp
   integration/invariants.cpp
   integration/test_coarsen.cpp
+  integration/test_paved_disks.cpp
   integration/test_restore.cpp
   integration/test_region_restore.cpp
   integration/test_fields.cpp
