@@ -351,6 +351,53 @@ TEST(CoarsenSizeField, ExpressionHalvesTheFarFieldAndKeepsTheRest) {
   EXPECT_EQ(rep["geo"], model("far-field.geo"));
 }
 
+// Issue 15's reach figure on three frontal models: a field asking twice the mean quad size on
+// the right half of the model (half of it on the left, where nothing is too fine); every part of
+// the too-fine region loses at least 90% of its goal (quads before less quads after), within the
+// invariants and above the quality floor.
+TEST(CoarsenSizeField, EveryPartReachesNinetyPercentOfItsGoalOnFrontalModels) {
+  for (const char* name : {"plate-holes.geo", "embedded.geo", "l-bracket.geo"}) {
+    SCOPED_TRACE(name);
+    const std::string in = meshed(name);
+    const MshDocument before = read_document(in);
+    const QuadMesh& m = before.mesh;
+    double area = 0, lo = 1e300, hi = -1e300;
+    std::size_t quads = 0;
+    for (std::size_t i = 0; i < m.quad_capacity(); ++i) {
+      const Quad q(static_cast<std::uint32_t>(i));
+      if (m.is_deleted(q)) continue;
+      area += std::abs(m.area(q));
+      ++quads;
+      for (Node v : m.corners(q)) {
+        lo = std::min(lo, m.position(v).x());
+        hi = std::max(hi, m.position(v).x());
+      }
+    }
+    // (the values as the expression writes them, so the test's region is the run's)
+    const double size = std::sqrt(area / static_cast<double>(quads));
+    const double fine = std::stod(fmt::format("{:.6g}", size / 2)), jump = std::stod(fmt::format("{:.6g}", 1.5 * size));
+    const double mid = std::stod(fmt::format("{:.9g}", 0.5 * (lo + hi)));
+    const std::string field = fmt::format("{:.6g}+{:.6g}*Step(x-({:.9g}))", fine, jump, mid);
+    const SizeRun s = coarsen_to(in, field, {"--geo", model(name)});
+    ASSERT_EQ(s.run.exit_code, 0) << s.run.err;
+    const nlohmann::json rep = read_json(s.report);
+    ASSERT_FALSE(rep["parts"].empty());
+    for (const auto& part : rep["parts"]) {
+      const double lost = part["quads_before"].get<double>() - part["quads_after"].get<double>();
+      EXPECT_GE(lost, 0.9 * part["goal"].get<double>()) << part.dump();
+    }
+    const MshDocument after = read_document(s.out);
+    const auto wanted = [&](const Vec3& p) { return p.x() >= mid ? fine + jump : fine; };
+    // With --geo, curve nodes slide on the exact curves: off the input's polylines by up to their
+    // chordal error (a few 1e-4 of the model's size on these curves).
+    InvariantOptions opt;
+    opt.curve_tolerance = 1e-3 * (hi - lo);
+    const InvariantReport inv = check_invariants(before, after, too_fine_tags(before, wanted, 1.5, 0.0), opt);
+    EXPECT_TRUE(inv.ok()) << inv.text();
+    EXPECT_GE(summarize_quality(after.mesh).min_scaled_jacobian, 0.3);
+  }
+}
+
 TEST(CoarsenSizeField, GeoDistanceThresholdFromTheBody) {
   const std::string in = meshed("far-field.geo");
   const std::string dir = scratch_dir("threshold");

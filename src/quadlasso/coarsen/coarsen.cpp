@@ -1205,7 +1205,11 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
   // Later passes coarsen only what the first one could: the quads too fine at the start and the
   // quads made since (new handles are appended). A quad next to a part keeps its handle when a
   // pass moves its nodes; it may then look too fine, but it lies outside the region the run may
-  // change, and so do its neighbours.
+  // change, and so do its neighbours. The trigger says where coarsening starts; once in the
+  // region, a quad stays in it while it is finer than wanted at all, since its part's goal counts
+  // it all the way to the wanted size (with the trigger in later passes too, quads that had grown
+  // to between wanted / trigger and wanted left the region, and most parts stopped near 75-85% of
+  // their goals).
   const std::vector<std::uint8_t> fine_at_start = fine;
   const std::vector<std::uint8_t> run_nodes = nodes_of(m, fine);
   rep.stop_reason = "every part is within tolerance of its goal";
@@ -1214,7 +1218,7 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
     SizeSample s = pass == 1 ? s0 : sample_sizes(m, field, rep.seconds_size_field);
     fine.assign(m.quad_capacity(), 0);
     for (std::size_t i = 0; i < m.quad_capacity(); ++i)
-      fine[i] = (i >= fine_at_start.size() || fine_at_start[i]) && too_fine(s, i, field.trigger);
+      fine[i] = (i >= fine_at_start.size() || fine_at_start[i]) && too_fine(s, i, pass == 1 ? field.trigger : 1.0);
     int n = 0;
     const std::vector<int> comp = components(m, fine, n);
     std::vector<Part> parts(static_cast<std::size_t>(n));

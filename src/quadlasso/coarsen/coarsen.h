@@ -170,7 +170,9 @@ std::vector<std::uint8_t> too_fine_quads(const QuadMesh& m, const SizeFieldOptio
 //! goal is the number of quads it would lose at the wanted size, the sum over its quads of
 //! 1 - (own / wanted)^2. Passes go on until every part is within tolerance of its goal, or nothing
 //! feasible is left, the field being evaluated again after each pass. Quads that are not too fine
-//! are never coarsened (they change only as the smoothing halo of a pull next to them).
+//! at the start are never coarsened (they change only as the smoothing halo of a pull next to
+//! them); a quad of the region stays in it, in later passes, while it is finer than wanted at all
+//! (the goal counts it to the wanted size, not to wanted / trigger).
 //! `options.goal` and `options.ratio` are not used; `options.tolerance_ratio` is.
 CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const CoarsenOptions& options);
 
