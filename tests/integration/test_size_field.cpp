@@ -351,12 +351,12 @@ TEST(CoarsenSizeField, ExpressionHalvesTheFarFieldAndKeepsTheRest) {
   EXPECT_EQ(rep["geo"], model("far-field.geo"));
 }
 
-// Issue 15's reach figure on three frontal models: a field asking twice the mean quad size on
+// The reach asked for size fields, on three frontal models: a field asking twice the mean quad size on
 // the right half of the model (half of it on the left, where nothing is too fine); every part of
 // the too-fine region loses at least 90% of its goal (quads before less quads after), within the
 // invariants and above the quality floor.
 TEST(CoarsenSizeField, EveryPartReachesNinetyPercentOfItsGoalOnFrontalModels) {
-  for (const char* name : {"plate-holes.geo", "embedded.geo", "l-bracket.geo"}) {
+  for (const char* name : {"plate-holes.geo", "l-bracket.geo", "plate-slot.geo"}) {
     SCOPED_TRACE(name);
     const std::string in = meshed(name);
     const MshDocument before = read_document(in);

@@ -1228,6 +1228,17 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
       const double r = s.own[i] / s.wanted[i];
       goal[static_cast<std::size_t>(comp[i])] += 1.0 - r * r;
     }
+    // A later pass's goals, counted again on the mesh as it is, can add up to more than the run
+    // has left to remove: a quad between 0.7 and 1 of the wanted size still counts part of itself,
+    // while one lasso through it takes a whole quad. They are scaled to what is left, so that the
+    // run keeps within its goal and tolerance (the 163k bench plate removed 113% of it).
+    if (pass > 1) {
+      double sum = 0;
+      for (double g : goal) sum += g;
+      const double left = rep.goal > rep.removed ? static_cast<double>(rep.goal - rep.removed) : 0.0;
+      if (sum > left && sum > 0)
+        for (double& g : goal) g *= left / sum;
+    }
     bool any = false;
     for (std::size_t p = 0; p < parts.size(); ++p) {
       parts[p].goal = static_cast<std::size_t>(std::llround(goal[p]));

@@ -143,9 +143,8 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
     apply_collapse_edits(j, cp);
     if (!tx.commit(allow)) return fail("the stitch would not leave a valid mesh");
   }
-  // Doublets left by the stitch, and the chains their removal leaves (ops/doublet.h).
-  std::vector<Node> watched = loose;
-  if (!remove_doublets(j, loose, topo, &watched)) return fail("the stitch leaves a doublet");
+  for (Node v : loose)
+    if (!m.is_deleted(v) && is_doublet(m, v) && !remove_doublet(j, v, topo)) return fail("the stitch leaves a doublet");
   // Smooth the stitched nodes and the nodes next to them.
   auto movable = [&](Node v) {
     return !opt.movable || v.idx() >= opt.movable->size() || (*opt.movable)[v.idx()] != 0;
@@ -208,7 +207,7 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
       return fail("a stitched node of too high valence could not be split");
     ++out.valence_repairs;
   }
-  for (Node v : watched)
+  for (Node v : loose)
     if (!m.is_deleted(v) && !m.is_boundary(v) && m.valence(v) < 3) return fail("the stitch leaves a doublet");
   // Every quad the pull changed or moved must be valid now.
   const double worst = worst_since(j, mark);
