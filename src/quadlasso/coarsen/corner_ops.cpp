@@ -117,25 +117,6 @@ RungLasso rotated(const RungLasso& l, std::size_t r) {
   return o;
 }
 
-Lasso to_half_edges(const QuadMesh& m, const RungLasso& r, bool& ok) {
-  Lasso l;
-  l.quads = r.quads;
-  l.closed = r.closed;
-  l.origin = r.origin;
-  ok = true;
-  for (std::size_t k = 0; k < r.rungs.size(); ++k) {
-    const HalfEdge h = edge_of(m, r.quads[k], r.rungs[k].first, r.rungs[k].second);
-    if (!h.is_valid()) ok = false;
-    l.exits.push_back(h);
-  }
-  if (!r.closed && ok) {
-    l.first_end = edge_of(m, r.quads.front(), r.first_end.first, r.first_end.second);
-    l.last_end = edge_of(m, r.quads.back(), r.last_end.first, r.last_end.second);
-    ok = l.first_end.is_valid() && l.last_end.is_valid();
-  }
-  return l;
-}
-
 // Whether the lasso, sound before an edit changed positions lo+1..hi-1 (and valid around them),
 // is still sound there: no quad of the stretch met twice in the loop or running alongside a
 // lasso quad that is not its neighbour in the loop, each entered and left through different
