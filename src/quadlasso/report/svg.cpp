@@ -357,53 +357,16 @@ void draw_mesh(std::string& out, const PanelData& d, const Placement& at, SvgCol
   const double mean_edge = edge_count ? edge_sum / static_cast<double>(edge_count) : 10.0;
   const double stroke = std::clamp(0.06 * mean_edge, 0.15, 0.7);
 
-  // Buckets of quads by fill colour, drawn as one group each.
-  std::map<int, std::vector<std::uint32_t>> buckets;
-  for (std::uint32_t q : d.quads) {
-    int key = 0;
+  // Each quad's fill colour key, the colour of a key, and a quad's polygon.
+  auto key_of = [&](std::uint32_t q) {
     switch (color) {
-      case SvgColor::quality: key = quality_key(d.sj[q]); break;
-      case SvgColor::surface: key = static_cast<int>(surface_index.at(m.surface(Quad(q)))); break;
-      case SvgColor::region: key = in_region(*d.panel, q) ? 1 : 0; break;
+      case SvgColor::quality: return quality_key(d.sj[q]);
+      case SvgColor::surface: return static_cast<int>(surface_index.at(m.surface(Quad(q))));
+      case SvgColor::region: return in_region(*d.panel, q) ? 1 : 0;
     }
-    buckets[key].push_back(q);
-  }
-  out +=
-      fmt::format("<g stroke=\"{}\" stroke-width=\"{}\" stroke-linejoin=\"round\">\n", quad_stroke_color, num(stroke));
-  if (d.three_d) {
-    // Back to front, in runs of one fill colour.
-    buckets.clear();
-    int run = -1, last = 0;
-    for (std::uint32_t q : d.depth_order) {
-      int key = 0;
-      switch (color) {
-        case SvgColor::quality: key = quality_key(d.sj[q]); break;
-        case SvgColor::surface: key = static_cast<int>(surface_index.at(m.surface(Quad(q)))); break;
-        case SvgColor::region: key = in_region(*d.panel, q) ? 1 : 0; break;
-      }
-      if (run < 0 || key != last) {
-        if (run >= 0) out += "</g>\n";
-        std::string fill;
-        switch (color) {
-          case SvgColor::quality: fill = quality_key_color(key); break;
-          case SvgColor::surface: fill = surface_color(static_cast<std::size_t>(key)); break;
-          case SvgColor::region: fill = key ? region_in_color : region_out_color; break;
-        }
-        out += fmt::format("<g fill=\"{}\">\n", fill);
-        run = 1;
-        last = key;
-      }
-      const auto c = m.corners(Quad(q));
-      out += "<polygon points=\"";
-      for (std::size_t i = 0; i < 4; ++i) {
-        if (i) out += ' ';
-        out += xy[c[i].idx()];
-      }
-      out += "\"/>\n";
-    }
-    if (run >= 0) out += "</g>\n";
-  }
-  for (const auto& [key, qs] : buckets) {
+    return 0;
+  };
+  auto open_fill = [&](int key) {
     std::string fill;
     switch (color) {
       case SvgColor::quality: fill = quality_key_color(key); break;
@@ -411,16 +374,42 @@ void draw_mesh(std::string& out, const PanelData& d, const Placement& at, SvgCol
       case SvgColor::region: fill = key ? region_in_color : region_out_color; break;
     }
     out += fmt::format("<g fill=\"{}\">\n", fill);
-    for (std::uint32_t q : qs) {
-      const auto c = m.corners(Quad(q));
-      out += "<polygon points=\"";
-      for (std::size_t i = 0; i < 4; ++i) {
-        if (i) out += ' ';
-        out += xy[c[i].idx()];
-      }
-      out += "\"/>\n";
+  };
+  auto polygon = [&](std::uint32_t q) {
+    const auto c = m.corners(Quad(q));
+    out += "<polygon points=\"";
+    for (std::size_t i = 0; i < 4; ++i) {
+      if (i) out += ' ';
+      out += xy[c[i].idx()];
     }
-    out += "</g>\n";
+    out += "\"/>\n";
+  };
+  out +=
+      fmt::format("<g stroke=\"{}\" stroke-width=\"{}\" stroke-linejoin=\"round\">\n", quad_stroke_color, num(stroke));
+  if (d.three_d) {
+    // Back to front, in runs of one fill colour.
+    bool open = false;
+    int last = 0;
+    for (std::uint32_t q : d.depth_order) {
+      const int key = key_of(q);
+      if (!open || key != last) {
+        if (open) out += "</g>\n";
+        open_fill(key);
+        open = true;
+        last = key;
+      }
+      polygon(q);
+    }
+    if (open) out += "</g>\n";
+  } else {
+    // Buckets of quads by fill colour, drawn as one group each.
+    std::map<int, std::vector<std::uint32_t>> buckets;
+    for (std::uint32_t q : d.quads) buckets[key_of(q)].push_back(q);
+    for (const auto& [key, qs] : buckets) {
+      open_fill(key);
+      for (std::uint32_t q : qs) polygon(q);
+      out += "</g>\n";
+    }
   }
   out += "</g>\n";
 
