@@ -1275,6 +1275,15 @@ CoarsenReport coarsen_to_size(Journal& j, const SizeFieldOptions& field, const C
       rep.stop_reason = why_stopped(pr);
       break;
     }
+    // The run's whole goal is within its tolerance: stop, as a --ratio run does. Later passes
+    // would only take the last few quads of a part, at the cost of the region's quality and time
+    // (the 1M bench square's passes 3 and 4 took its last 1,002 of 375,000 quads and its minimum
+    // quality from 0.707 to 0.653).
+    if (rep.removed + rep.tolerance >= rep.goal) {
+      rep.stop_reason = "the run's goal is met within its tolerance";
+      done = true;
+      break;
+    }
     if (opt.max_passes > 0 && pass == opt.max_passes) rep.stop_reason = "--max-passes reached";
   }
   // The report per part: the quads now covering it (new quads join the part of a neighbour).

@@ -168,8 +168,9 @@ std::vector<std::uint8_t> too_fine_quads(const QuadMesh& m, const SizeFieldOptio
 //! root of its area; it is *too fine* where the wanted size at its centroid is at least `trigger`
 //! times that. The region is the set of too-fine quads, split into connected parts; each part's
 //! goal is the number of quads it would lose at the wanted size, the sum over its quads of
-//! 1 - (own / wanted)^2. Passes go on until every part is within tolerance of its goal, or nothing
-//! feasible is left, the field being evaluated again after each pass. Quads that are not too fine
+//! 1 - (own / wanted)^2. Passes go on until every part is within tolerance of its goal, the sum
+//! of what was removed is within tolerance of the sum of the goals, or nothing feasible is left,
+//! the field being evaluated again after each pass. Quads that are not too fine
 //! at the start are never coarsened (they change only as the smoothing halo of a pull next to
 //! them); a quad of the region stays in it, in later passes, while it is finer than wanted at all
 //! (the goal counts it to the wanted size, not to wanted / trigger).
