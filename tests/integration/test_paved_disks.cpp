@@ -106,3 +106,14 @@ TEST(PavedDisks, OnePassRemovesMoreThanFiftyFourPercentOfTheRegionOnEachWithoutN
     EXPECT_LT(removed, rep["goal"].get<double>() - rep["tolerance"].get<double>());
   }
 }
+
+TEST(PavedDisks, LassosSharingCornerQuadsArePulledTogetherAndEveryDoubletTheyLeaveIsRemoved) {
+  // At --ratio 0.65 the holed disk's selection is a cluster of 13 rings that share corner quads;
+  // their joint stitch leaves doublets side by side. The pull used to refuse them: the whole
+  // cluster was refused, then the 12 that share quads (8 of 176 quads removed). Each doublet is
+  // removed now, with the chains their removals leave.
+  const nlohmann::json rep = one_pass(holed("0.65"));
+  ASSERT_FALSE(rep.is_null());
+  EXPECT_EQ(rep["passes"][0]["refused"].get<int>(), 0);
+  EXPECT_GT(rep["removed"].get<double>() / rep["region_before"].get<double>(), 0.54) << rep["removed"];
+}

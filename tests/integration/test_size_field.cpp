@@ -356,7 +356,7 @@ TEST(CoarsenSizeField, ExpressionHalvesTheFarFieldAndKeepsTheRest) {
 // the too-fine region loses at least 90% of its goal (quads before less quads after), within the
 // invariants and above the quality floor.
 TEST(CoarsenSizeField, EveryPartReachesNinetyPercentOfItsGoalOnFrontalModels) {
-  for (const char* name : {"plate-holes.geo", "l-bracket.geo", "plate-slot.geo"}) {
+  for (const char* name : {"plate-holes.geo", "embedded.geo", "l-bracket.geo", "plate-slot.geo"}) {
     SCOPED_TRACE(name);
     const std::string in = meshed(name);
     const MshDocument before = read_document(in);

@@ -292,4 +292,47 @@ TEST(Patch, APullKeepsTheLowerOfTheQualityAskedAndItsFootprintsWorst) {
   EXPECT_LE(footprint_floor(c.g.mesh, c.lasso.quads, 1.01), 1.0);
 }
 
+// Rotates the corners of quad q by two slots through the journal: the same quad, its half-edges
+// renumbered (as a doublet removal at the end of a chain renumbers the quad it keeps).
+void renumber_corners(Journal& j, Quad q) {
+  const auto c = j.mesh().corners(q);
+  Transaction tx(j);
+  j.set_corners(q, {c[2], c[3], c[0], c[1]});
+  ASSERT_TRUE(tx.commit());
+}
+
+TEST(Patch, ALassoWhoseQuadsChangedSinceItWasFoundIsRefusedAndNothingIsWritten) {
+  // Pulls written before a lasso's turn can change its quads; its half-edges then name other
+  // edges, and pulling it anyway stitched the wrong nodes (a loop that turned back on itself
+  // opened a hole in a mesh). The patch refuses it.
+  PatchCase c;
+  ASSERT_EQ(c.lasso.size(), 20u);
+  EXPECT_EQ(lasso_defect(c.g.mesh, c.lasso), "");
+  Journal j(c.g.mesh);
+  j.build_line_index();
+  renumber_corners(j, c.lasso.quads[2]);
+  EXPECT_NE(lasso_defect(c.g.mesh, c.lasso), "");
+  const QuadMesh before = c.g.mesh;
+  PatchOptions opt;
+  opt.pull.smooth_rings = 2;
+  PatchPull pull;
+  pull.lassos = {&c.lasso};
+  pull.plan_ops = {0};
+  pull.floor = 0;
+  const PatchResult res = work_patch(j, patch_quads(c.g.mesh, c.lasso.quads, opt.radius), {pull}, opt);
+  EXPECT_TRUE(res.deltas.empty());
+  EXPECT_EQ(res.refused_lassos, 1u);
+  EXPECT_EQ(shape(c.g.mesh), shape(before));
+
+  // Pulled directly (here its third quad's entry and exit now name the same edge, so the loop
+  // turns back on itself), the stitch is refused, and the mesh is left as it was.
+  LassoPlan plan;
+  plan.lasso = to_rungs(c.g.mesh, c.lasso);
+  const PullOutcome out = pull_lassos(j, {&plan}, nullptr, opt.pull);
+  EXPECT_FALSE(out.ok);
+  EXPECT_EQ(out.why, "the stitch would open a hole in the mesh");
+  EXPECT_EQ(shape(c.g.mesh), shape(before));
+  EXPECT_TRUE(check_validity(c.g.mesh).ok());
+}
+
 }  // namespace

@@ -92,6 +92,40 @@ TEST(DoubletInsertion, TurnsBothChordsAndCanBeRemoved) {
   EXPECT_EQ(all_ends(m, 3, 3).size(), 6u);
 }
 
+TEST(DoubletRemoval, RemovesTheChainOneRemovalLeaves) {
+  // A doublet e in the middle quad, then a doublet f in one of e's quads along the diagonal from
+  // a corner to e: e has three quads, f two. Removing f gives e back its valence 2, so f alone
+  // cannot be removed; the chain removal takes f, then e.
+  auto g = test::make_grid(3, 3);
+  QuadMesh& m = g.mesh;
+  Journal j(m);
+  const Quad q = g.quad(1, 1);
+  const auto original = m.corners(q);
+  const Node e = insert_doublet(j, q, 0);
+  ASSERT_TRUE(e.is_valid());
+  const Node f = insert_doublet(j, q, 1);  // q = (c1, c2, e, f): the diagonal from c1 to e
+  ASSERT_TRUE(f.is_valid());
+  EXPECT_EQ(m.valence(e), 3);
+  EXPECT_EQ(m.valence(f), 2);
+  EXPECT_EQ(m.n_quads(), 11u);
+  CommitCheck topo;  // topology only: the quads at a doublet meet at 180 degrees
+  topo.require_positive = false;
+  EXPECT_FALSE(remove_doublet(j, f, topo));  // it would leave e a doublet
+  EXPECT_EQ(m.n_quads(), 11u);
+  std::vector<Node> seen;
+  ASSERT_TRUE(remove_doublets(j, {f}, topo, &seen));
+  EXPECT_TRUE(std::find(seen.begin(), seen.end(), e) != seen.end());
+  EXPECT_EQ(m.n_quads(), 9u);
+  EXPECT_EQ(m.n_nodes(), 16u);
+  EXPECT_TRUE(m.is_deleted(e));
+  EXPECT_TRUE(m.is_deleted(f));
+  EXPECT_TRUE(check_validity(m).ok());
+  // The quad left is the middle cell again (its corners, up to where the loop starts).
+  auto now = m.corners(q);
+  std::rotate(now.begin(), std::find(now.begin(), now.end(), original[0]), now.end());
+  EXPECT_EQ(now, original);
+}
+
 TEST(FaceClose, RemovesTheQuadAndTurnsItsChords) {
   auto g = test::make_grid(3, 3);
   QuadMesh& m = g.mesh;

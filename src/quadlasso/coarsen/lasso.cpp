@@ -34,6 +34,8 @@ bool Lasso::is_corner(const QuadMesh& m, std::size_t k) const {
 
 std::string lasso_defect(const QuadMesh& m, const Lasso& l, std::vector<Quad>* culprits) {
   if (l.quads.size() < (l.closed ? 3u : 1u)) return "too short";
+  for (Quad q : l.quads)
+    if (q.idx() >= m.quad_capacity() || m.is_deleted(q)) return "one of its quads is gone";
   std::unordered_map<std::uint32_t, std::size_t> at;
   for (std::size_t k = 0; k < l.quads.size(); ++k)
     if (!at.emplace(l.quads[k].idx(), k).second) {

@@ -318,6 +318,14 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
       continue;
     }
     auto attempt = [&](const std::vector<std::size_t>& which) {
+      // A lasso is a loop of half-edges found on the mesh as it was at the start of the pass.
+      // Pulls written since (earlier pulls of this patch, or of patches written before it) may
+      // have changed its quads: a doublet removed at the end of a chain gives its quad new
+      // corners, and the loop's half-edges then name other edges (one such loop turned back on
+      // itself, and its stitch opened a hole in the mesh). Such a lasso is refused; a later pass
+      // finds it again on the mesh as it is.
+      for (std::size_t i : which)
+        if (!lasso_defect(lm, local_lassos[i]).empty()) return false;
       std::vector<LassoPlan> plans(which.size());
       for (std::size_t i = 0; i < which.size(); ++i) {
         const Lasso& l = local_lassos[which[i]];

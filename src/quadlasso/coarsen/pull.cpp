@@ -136,6 +136,13 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   for (Quad q : quads)
     for (int k = 0; k < 4; ++k)
       if (!std::binary_search(grouped.begin(), grouped.end(), m.corner(q, k))) loose.push_back(m.corner(q, k));
+  // What must stay inside the mesh: the loose nodes and the merged nodes of groups that are all
+  // interior (a stitch that opened a hole in the mesh would leave some of them on a new boundary).
+  std::vector<Node> interior;
+  for (Node v : loose)
+    if (!m.is_boundary(v)) interior.push_back(v);
+  for (const MergeGroup& g : cp.groups)
+    if (std::none_of(g.nodes.begin(), g.nodes.end(), [&](Node v) { return m.is_boundary(v); })) interior.push_back(g.keep);
   {
     CommitCheck allow = topo;
     allow.allow_doublets = true;
@@ -143,8 +150,11 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
     apply_collapse_edits(j, cp);
     if (!tx.commit(allow)) return fail("the stitch would not leave a valid mesh");
   }
-  for (Node v : loose)
-    if (!m.is_deleted(v) && is_doublet(m, v) && !remove_doublet(j, v, topo)) return fail("the stitch leaves a doublet");
+  // Doublets left by the stitch, and the chains their removal leaves (ops/doublet.h).
+  std::vector<Node> watched = loose;
+  if (!remove_doublets(j, loose, topo, &watched)) return fail("the stitch leaves a doublet");
+  for (Node v : interior)
+    if (!m.is_deleted(v) && m.is_boundary(v)) return fail("the stitch would open a hole in the mesh");
   // Smooth the stitched nodes and the nodes next to them.
   auto movable = [&](Node v) {
     return !opt.movable || v.idx() >= opt.movable->size() || (*opt.movable)[v.idx()] != 0;
@@ -207,7 +217,7 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
       return fail("a stitched node of too high valence could not be split");
     ++out.valence_repairs;
   }
-  for (Node v : loose)
+  for (Node v : watched)
     if (!m.is_deleted(v) && !m.is_boundary(v) && m.valence(v) < 3) return fail("the stitch leaves a doublet");
   // Every quad the pull changed or moved must be valid now.
   const double worst = worst_since(j, mark);

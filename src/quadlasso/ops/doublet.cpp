@@ -87,4 +87,21 @@ bool remove_doublet(Journal& j, Node e, const CommitCheck& check) {
   return tx.commit(check);
 }
 
+bool remove_doublets(Journal& j, const std::vector<Node>& nodes, const CommitCheck& check, std::vector<Node>* seen) {
+  const QuadMesh& m = j.mesh();
+  CommitCheck chain = check;
+  chain.allow_doublets = true;
+  std::vector<Node> work(nodes.rbegin(), nodes.rend()), nb;
+  while (!work.empty()) {
+    const Node v = work.back();
+    work.pop_back();
+    if (m.is_deleted(v) || !is_doublet(m, v)) continue;
+    m.neighbours(v, nb);  // the two nodes both its quads share, and the two opposite corners
+    if (!remove_doublet(j, v, chain)) return false;
+    for (auto it = nb.rbegin(); it != nb.rend(); ++it) work.push_back(*it);
+    if (seen != nullptr) seen->insert(seen->end(), nb.begin(), nb.end());
+  }
+  return true;
+}
+
 }  // namespace quadlasso

@@ -18,6 +18,7 @@
 //! coarsening: the quad with the lower tag takes the union of the two, the other quad and e go.
 
 #include <string>
+#include <vector>
 
 #include "quadlasso/history/journal.h"
 
@@ -32,5 +33,11 @@ bool is_doublet(const QuadMesh& m, Node e);
 //! Refused for a node on an (embedded) curve or model point: those never vanish.
 bool is_doublet_removal_ok(const QuadMesh& m, Node e, std::string* why = nullptr);
 bool remove_doublet(Journal& j, Node e, const CommitCheck& check = {});
+//! Removes the doublets among `nodes` and those their removal leaves: removing one takes a quad
+//! from the two nodes its quads shared, which may then be doublets in turn (a stitch of many small
+//! rings leaves whole chains of them). Each removal is committed with `check`, doublets allowed,
+//! since it may leave the next; the caller checks that none is left (every node looked at is
+//! appended to `seen`). False when one cannot be removed (the removals made stay committed).
+bool remove_doublets(Journal& j, const std::vector<Node>& nodes, const CommitCheck& check, std::vector<Node>* seen = nullptr);
 
 }  // namespace quadlasso
