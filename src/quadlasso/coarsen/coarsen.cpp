@@ -394,6 +394,10 @@ std::vector<std::uint8_t> nodes_of(const QuadMesh& m, const std::vector<std::uin
 int thread_count(const CoarsenOptions& opt) { return opt.threads > 0 ? opt.threads : hardware_threads(); }
 
 // A lasso of the pass, with what its projection says its pull gives.
+// Quads a pass made or changed that are worse than this get their nodes smoothed again at the
+// end of the pass (run_pass: polish).
+constexpr double kPolishBelow = 0.5;
+
 struct PassLasso {
   Lasso lasso;
   int part = 0;
@@ -967,6 +971,47 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       pr.chosen += picked.size();
     }
   }
+  pr.seconds_pull += since(t);
+
+  // Polish: each pull smooths two rings around its stitch, within its patch; where the quads the
+  // pass made or changed are still poor, their nodes and the nodes next to them are smoothed
+  // again over the mesh as the whole pass left it, with twice the sweeps. A move is taken only if
+  // the worst quality around the node does not drop (smooth.h), so the region's minimum can only
+  // rise; only nodes the run may move are listed. An edit group of its own.
+  t = Clock::now();
+  {
+    std::vector<std::uint32_t> changed;
+    const auto& recs = j.records();
+    for (std::size_t r = pass_mark; r < recs.size(); ++r)
+      if (recs[r].kind == EditRecord::Kind::set_corners || recs[r].kind == EditRecord::Kind::add_quad) changed.push_back(recs[r].index);
+    std::sort(changed.begin(), changed.end());
+    changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+    std::vector<Node> polish, nb;
+    for (std::uint32_t i : changed) {
+      const Quad q(i);
+      if (i >= m.quad_capacity() || m.is_deleted(q) || !(scaled_jacobian(m, q) < kPolishBelow)) continue;
+      for (int k = 0; k < 4; ++k) {
+        const Node c = m.corner(q, k);
+        polish.push_back(c);
+        m.neighbours(c, nb);
+        polish.insert(polish.end(), nb.begin(), nb.end());
+      }
+    }
+    std::sort(polish.begin(), polish.end());
+    polish.erase(std::unique(polish.begin(), polish.end()), polish.end());
+    // Any node the run may move (not only those of this pass's region: a pass-1 quad next to
+    // a poor one made in pass 2 may have left the region, and its nodes with it).
+    polish.erase(std::remove_if(polish.begin(), polish.end(),
+                                [&](Node v) { return run_nodes != nullptr && v.idx() < run_nodes->size() && !(*run_nodes)[v.idx()]; }),
+                 polish.end());
+    if (!polish.empty()) {
+      pr.group_marks.push_back(j.mark());
+      SmoothOptions so;
+      so.iterations = 2 * opt.smooth_iterations;
+      smooth_nodes(j, polish, geometry, so);
+    }
+  }
+  pr.seconds_smooth += since(t);
   pr.pulled += tally.pulled;
   pr.refused += tally.refused;
   pr.held_back += tally.held_back;
@@ -976,7 +1021,6 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   pr.edge_swaps += tally.edge_swaps;
   pr.face_opens += tally.face_opens;
   pr.templates += tally.templates;
-  pr.seconds_pull += since(t);
 }
 
 }  // namespace
