@@ -328,7 +328,6 @@ void Journal::undo_to(std::size_t mark) {
 
 void Journal::clear() {
   records_.clear();
-  records_.shrink_to_fit();
 }
 
 // ------------------------------------------------------------------------------ transactions

@@ -49,6 +49,38 @@ struct EditRecord {
   std::size_t high_water_node = 0, high_water_element = 0;  //!< before an add_*
 };
 
+//! The journal's records, in chunks of at most 4096 that never move: the journal grows without
+//! copying what it holds (a doubling vector held both copies at once: 138 MB of the 1M bench
+//! square's 1 GB peak). Indexed like a vector; a chunk grows as a vector until it is full.
+class EditRecords {
+ public:
+  static constexpr std::size_t kChunk = 4096;
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const EditRecord& operator[](std::size_t i) const { return chunks_[i / kChunk][i % kChunk]; }
+  const EditRecord& back() const { return (*this)[size_ - 1]; }
+  void push_back(const EditRecord& r) {
+    const std::size_t c = size_ / kChunk;
+    if (c == chunks_.size()) chunks_.emplace_back();
+    chunks_[c].push_back(r);
+    ++size_;
+  }
+  void pop_back() {
+    --size_;
+    chunks_[size_ / kChunk].pop_back();
+  }
+  //! Forgets every record and frees the chunks.
+  void clear() {
+    chunks_.clear();
+    chunks_.shrink_to_fit();
+    size_ = 0;
+  }
+
+ private:
+  std::vector<std::vector<EditRecord>> chunks_;
+  std::size_t size_ = 0;
+};
+
 //! Local checks made when a transaction commits.
 struct CommitCheck {
   bool allow_doublets = false;       //!< accept interior nodes of valence 2 (doublet insertion)
@@ -89,7 +121,7 @@ class Journal {
   // ------------------------------------------------------------- history
   //! Records so far; a mark to undo back to.
   std::size_t mark() const { return records_.size(); }
-  const std::vector<EditRecord>& records() const { return records_; }
+  const EditRecords& records() const { return records_; }
   //! Undoes every record after `mark`, newest first, and re-links: the mesh is exactly as it was
   //! when the mark was taken. Must not be called inside an open transaction.
   void undo_to(std::size_t mark);
@@ -114,7 +146,7 @@ class Journal {
   }
 
   QuadMesh& mesh_;
-  std::vector<EditRecord> records_;
+  EditRecords records_;
   // The open batch: captured nodes and the quads to re-link.
   StampSet captured_;     // nodes (by index)
   StampSet touched_set_;  // quads (by index)

@@ -419,7 +419,7 @@ enum EntityKind : int { node_kind = 0, quad_kind = 1, line_kind = 2 };
 // that share no node, quad or line element, nor a node among the corners of a quad or the ends
 // of a line element either changes), appended to `out` in a fixed order (by their first entity:
 // nodes, quads, lines, by tag).
-void record_group(IndexState& st, const std::vector<EditRecord>& records, std::size_t s, std::size_t e,
+void record_group(IndexState& st, const EditRecords& records, std::size_t s, std::size_t e,
                   std::vector<LogGroup>& out) {
   std::set<std::size_t> tn, tq, tl;  // touched indices
   for (std::size_t r = s; r < e; ++r) {
@@ -630,7 +630,7 @@ LogRecorder::LogRecorder(MshDocument& doc, const Journal& journal, const QLog& c
 QLog LogRecorder::finish(const MshDocument& doc, const Journal& journal, const std::vector<PassMark>& marks,
                          std::string_view written, int written_format) const {
   if (&journal.mesh() != &doc.mesh) throw Error(ExitCode::internal, "the log's journal does not edit the document's mesh");
-  const std::vector<EditRecord>& records = journal.records();
+  const EditRecords& records = journal.records();
   const std::size_t end = records.size();
   std::size_t previous = start_;
   for (std::size_t p = 0; p < marks.size(); ++p) {
