@@ -35,7 +35,6 @@ struct ProjectionScratch {
   std::vector<int> link_start, link_end, link_fill, link_to;  // neighbours of free nodes, compressed
   std::vector<int> valence, ring, free_nodes;
   std::vector<std::uint8_t> measured;
-  std::vector<double> group_q;
   std::vector<Quad> fan;
   CollapsePlan plan;
 };
@@ -181,8 +180,7 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
       ln.pos = c / static_cast<double>(e - s);
       ln.placed = true;
     }
-  // Quality, overall and per group.
-  sc.group_q.assign(plan.groups.size(), DBL_MAX);
+  // Quality.
   p.min_quality = DBL_MAX;
   for (const Affected& a : sc.affected) {
     std::array<Vec3, 4> pts;
@@ -193,10 +191,6 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
     }
     const double sj = degenerate ? -1.0 : scaled_jacobian(m, m.surface(a.q), pts);
     p.min_quality = std::min(p.min_quality, sj);
-    for (int n : a.c) {
-      const int g = sc.nodes[static_cast<std::size_t>(n)].group;
-      if (g >= 0) sc.group_q[static_cast<std::size_t>(g)] = std::min(sc.group_q[static_cast<std::size_t>(g)], sj);
-    }
   }
   if (sc.affected.empty()) p.min_quality = 1.0;
   sc.valence.resize(sc.nodes.size(), 0);  // nodes met around the ring after the count have none
@@ -209,12 +203,6 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
   }
   for (std::size_t g = 0; g < plan.groups.size(); ++g)
     if (sc.measured[g]) p.max_group = std::max(p.max_group, plan.groups[g].nodes.size());
-  p.join_quality.resize(joins.size(), DBL_MAX);
-  for (std::size_t i = 0; i < joins.size(); ++i)
-    if (const int* l = sc.local_of.find(joins[i].first.idx()); l != nullptr) {
-      const int g = sc.nodes[static_cast<std::size_t>(*l)].group;
-      if (g >= 0) p.join_quality[i] = sc.group_q[static_cast<std::size_t>(g)];
-    }
   return p;
 }
 

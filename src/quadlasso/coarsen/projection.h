@@ -30,9 +30,6 @@ struct Projection {
   //! (each splits a node and adds a quad; see pull.h).
   std::size_t valence_repairs = 0;
   std::size_t removed = 0;    //!< quads the pull removes
-  //! Per join (same order as given): the worst projected scaled Jacobian of the quads at the
-  //! merged node that join belongs to. Lets corner operations see where the trouble is.
-  std::vector<double> join_quality;
 };
 
 struct ProjectionOptions {
