@@ -670,14 +670,25 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   auto t = Clock::now();
   CandidateOptions co = opt.candidates;
   if (adaptive) co.small_rings = false;
-  std::vector<std::vector<Lasso>> found(parts.size());
-  parallel_for(parts.size(), threads, [&](std::size_t p) {
+  // Two tasks per part, the concentric lassos and the small rings (they do not depend on each
+  // other), joined in that order: the same list as one call makes, and a single part (a frontal
+  // plate's pass 1) keeps both threads busy.
+  std::vector<std::vector<Lasso>> found(parts.size()), rings(parts.size());
+  parallel_for(2 * parts.size(), threads, [&](std::size_t task) {
+    const std::size_t p = task / 2;
     if (parts[p].goal <= parts[p].tolerance) return;
-    found[p] = candidate_lassos(m, QuadSet{&parts[p].quads, &label, static_cast<std::int32_t>(p + 1)}, co);
+    CandidateOptions half = co;
+    (task % 2 == 0 ? half.small_rings : half.concentric) = false;
+    if (task % 2 == 1 && !co.small_rings) return;
+    std::vector<Lasso>& into = task % 2 == 0 ? found[p] : rings[p];
+    into = candidate_lassos(m, QuadSet{&parts[p].quads, &label, static_cast<std::int32_t>(p + 1)}, half);
     if (adaptive)
-      found[p].erase(std::remove_if(found[p].begin(), found[p].end(), [](const Lasso& l) { return l.origin != "concentric 0"; }),
-                     found[p].end());
+      into.erase(std::remove_if(into.begin(), into.end(), [](const Lasso& l) { return l.origin != "concentric 0"; }), into.end());
   });
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    found[p].insert(found[p].end(), std::make_move_iterator(rings[p].begin()), std::make_move_iterator(rings[p].end()));
+    rings[p] = {};
+  }
   std::vector<PassLasso> lassos;
   for (std::size_t p = 0; p < parts.size(); ++p)
     for (Lasso& l : found[p]) {
