@@ -247,6 +247,17 @@ TEST(Patch, APullWorkedOnInACopyAndWrittenBackIsThePullMadeOnTheWholeMesh) {
   EXPECT_EQ(shape(patched.g.mesh), shape(before));
 }
 
+// One lasso pulled alone in a patch of the quads around it, against `floor`, smoothing two rings.
+PatchResult pull_alone(const Journal& j, const Lasso& lasso, double floor) {
+  PatchOptions opt;
+  opt.pull.smooth_rings = 2;
+  PatchPull pull;
+  pull.lassos = {&lasso};
+  pull.plan_ops = {0};
+  pull.floor = floor;
+  return work_patch(j, patch_quads(j.mesh(), lasso.quads, opt.radius), {pull}, opt);
+}
+
 TEST(Patch, APullLeavingLessThanItsFloorIsRefusedAndNothingIsWritten) {
   // On a grid of squares the ring's corners leave less than 1, the worst its footprint had: with
   // --min-quality above 1, the relative floor is 1, and the pull is refused.
@@ -261,13 +272,7 @@ TEST(Patch, APullLeavingLessThanItsFloorIsRefusedAndNothingIsWritten) {
   ASSERT_EQ(lasso.size(), 20u);
   Journal j(g.mesh);
   j.build_line_index();
-  PatchOptions opt;
-  opt.pull.smooth_rings = 2;
-  PatchPull pull;
-  pull.lassos = {&lasso};
-  pull.plan_ops = {0};
-  pull.floor = 1.01;
-  const PatchResult res = work_patch(j, patch_quads(g.mesh, lasso.quads, opt.radius), {pull}, opt);
+  const PatchResult res = pull_alone(j, lasso, 1.01);
   EXPECT_TRUE(res.deltas.empty());
   EXPECT_EQ(res.refused_lassos, 1u);
   EXPECT_EQ(res.accepted[0], 0);
@@ -279,13 +284,7 @@ TEST(Patch, APullKeepsTheLowerOfTheQualityAskedAndItsFootprintsWorst) {
   PatchCase c;
   Journal j(c.g.mesh);
   j.build_line_index();
-  PatchOptions opt;
-  opt.pull.smooth_rings = 2;
-  PatchPull pull;
-  pull.lassos = {&c.lasso};
-  pull.plan_ops = {0};
-  pull.floor = 1.01;
-  const PatchResult res = work_patch(j, patch_quads(c.g.mesh, c.lasso.quads, opt.radius), {pull}, opt);
+  const PatchResult res = pull_alone(j, c.lasso, 1.01);
   ASSERT_EQ(res.deltas.size(), 1u);
   EXPECT_LT(res.deltas[0].floor, 1.0);
   EXPECT_GE(res.deltas[0].min_quality, res.deltas[0].floor - kFloorSlack);
@@ -313,13 +312,7 @@ TEST(Patch, ALassoWhoseQuadsChangedSinceItWasFoundIsRefusedAndNothingIsWritten) 
   renumber_corners(j, c.lasso.quads[2]);
   EXPECT_NE(lasso_defect(c.g.mesh, c.lasso), "");
   const QuadMesh before = c.g.mesh;
-  PatchOptions opt;
-  opt.pull.smooth_rings = 2;
-  PatchPull pull;
-  pull.lassos = {&c.lasso};
-  pull.plan_ops = {0};
-  pull.floor = 0;
-  const PatchResult res = work_patch(j, patch_quads(c.g.mesh, c.lasso.quads, opt.radius), {pull}, opt);
+  const PatchResult res = pull_alone(j, c.lasso, 0);
   EXPECT_TRUE(res.deltas.empty());
   EXPECT_EQ(res.refused_lassos, 1u);
   EXPECT_EQ(shape(c.g.mesh), shape(before));
@@ -328,7 +321,9 @@ TEST(Patch, ALassoWhoseQuadsChangedSinceItWasFoundIsRefusedAndNothingIsWritten) 
   // turns back on itself), the stitch is refused, and the mesh is left as it was.
   LassoPlan plan;
   plan.lasso = to_rungs(c.g.mesh, c.lasso);
-  const PullOutcome out = pull_lassos(j, {&plan}, nullptr, opt.pull);
+  PullOptions po;
+  po.smooth_rings = 2;
+  const PullOutcome out = pull_lassos(j, {&plan}, nullptr, po);
   EXPECT_FALSE(out.ok);
   EXPECT_EQ(out.why, "the stitch would open a hole in the mesh");
   EXPECT_EQ(shape(c.g.mesh), shape(before));

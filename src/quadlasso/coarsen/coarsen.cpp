@@ -393,11 +393,11 @@ std::vector<std::uint8_t> nodes_of(const QuadMesh& m, const std::vector<std::uin
 
 int thread_count(const CoarsenOptions& opt) { return opt.threads > 0 ? opt.threads : hardware_threads(); }
 
-// A lasso of the pass, with what its projection says its pull gives.
 // Quads a pass made or changed that are worse than this get their nodes smoothed again at the
 // end of the pass (run_pass: polish).
 constexpr double kPolishBelow = 0.5;
 
+// A lasso of the pass, with what its projection says its pull gives.
 struct PassLasso {
   Lasso lasso;
   int part = 0;
@@ -676,11 +676,11 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   std::vector<std::vector<Lasso>> found(parts.size()), rings(parts.size());
   parallel_for(2 * parts.size(), threads, [&](std::size_t task) {
     const std::size_t p = task / 2;
-    if (parts[p].goal <= parts[p].tolerance) return;
+    const bool ring_task = task % 2 == 1;
+    if (parts[p].goal <= parts[p].tolerance || (ring_task && !co.small_rings)) return;
     CandidateOptions half = co;
-    (task % 2 == 0 ? half.small_rings : half.concentric) = false;
-    if (task % 2 == 1 && !co.small_rings) return;
-    std::vector<Lasso>& into = task % 2 == 0 ? found[p] : rings[p];
+    (ring_task ? half.concentric : half.small_rings) = false;
+    std::vector<Lasso>& into = ring_task ? rings[p] : found[p];
     into = candidate_lassos(m, QuadSet{&parts[p].quads, &label, static_cast<std::int32_t>(p + 1)}, half);
     if (adaptive)
       into.erase(std::remove_if(into.begin(), into.end(), [](const Lasso& l) { return l.origin != "concentric 0"; }), into.end());
