@@ -75,7 +75,6 @@ struct Candidate {
   //! just under the quality asked when it is projected below its floor.
   double min_quality = 0;
   double shared = 0;  //!< half the quads it shares with partners it may be pulled with
-  std::string origin;
 };
 
 void add_shape(const QuadMesh& m, Candidate& c, const RungLasso& l) {
@@ -240,6 +239,8 @@ std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vect
   }
   std::sort(conflicts.begin(), conflicts.end());
   std::sort(sharing.begin(), sharing.end(), [](const Sharing& x, const Sharing& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
+  conflicts.shrink_to_fit();  // kept through the selection, and copied for its second problem
+  sharing.shrink_to_fit();
   return conflicts;
 }
 
@@ -260,8 +261,9 @@ std::size_t projected_total(const std::vector<Candidate*>& cands, const std::vec
 // the same problem with every candidate counted whole (a set of those never removes more than it
 // counts), then, from the better of the two, candidates dropped while over and added while under
 // (each step the one that lands nearest the goal; ties: the better rank, then the lower index).
+// `whole`, when given, is that second selection made beforehand (on a core that was idle).
 void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing, SelectionProblem sp,
-                 const SelectionOptions& so, Selection& sel) {
+                 const SelectionOptions& so, Selection& sel, const Selection* whole_made = nullptr) {
   const std::size_t n = cands.size();
   const std::size_t lo = sp.goal > sp.tolerance ? sp.goal - sp.tolerance : 0, hi = sp.goal + sp.tolerance;
   auto mask_of = [&](const Selection& s) {
@@ -274,7 +276,7 @@ void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing
   std::size_t total = projected_total(cands, sharing, in);
   if (miss(total) == 0 || sel.chosen.empty()) return;
   for (std::size_t i = 0; i < n; ++i) sp.candidates[i].removed = cands[i]->removed;
-  Selection whole = select_lassos(sp, so);
+  const Selection whole = whole_made != nullptr ? *whole_made : select_lassos(sp, so);
   std::vector<std::uint8_t> in2 = mask_of(whole);
   const std::size_t total2 = projected_total(cands, sharing, in2);
   if (miss(total2) < miss(total) || (miss(total2) == miss(total) && total2 <= hi && total > hi)) {
@@ -690,6 +692,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     rings[p] = {};
   }
   std::vector<PassLasso> lassos;
+  std::size_t n_found = 0;
+  for (const auto& f : found) n_found += f.size();
+  lassos.reserve(n_found);
   for (std::size_t p = 0; p < parts.size(); ++p)
     for (Lasso& l : found[p]) {
       PassLasso pl;
@@ -764,6 +769,13 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   std::vector<Candidate> cands;
   std::vector<int> cand_part;
   std::map<std::pair<int, int>, std::vector<int>> families;  // (part, family) -> lassos
+  std::size_t n_cands = 0;
+  for (const PassLasso& pl : lassos) {
+    n_cands += (pl.plain_ok ? 1 : 0) + (pl.ops_ok ? 1 : 0);
+    if (pl.lasso.family >= 0 && pl.plain_ok) ++n_cands;  // at most one lattice per two rings
+  }
+  cands.reserve(n_cands);  // exactly what it holds or a little more: no doubling
+  cand_part.reserve(n_cands);
   for (std::size_t i = 0; i < lassos.size(); ++i) {
     const PassLasso& pl = lassos[i];
     for (int with_ops = 0; with_ops < 2; ++with_ops) {
@@ -772,7 +784,6 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       c.lassos = {static_cast<int>(i)};
       c.ops = {static_cast<std::uint8_t>(with_ops)};
       c.has_ops = with_ops != 0;
-      c.origin = pl.lasso.origin;
       c.removed = with_ops ? pl.ops_removed : pl.plain_removed;
       c.quality = with_ops ? pl.ops_quality : pl.plain.min_quality;
       c.floor = pl.floor;
@@ -810,7 +821,6 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     Candidate c;
     c.lassos = fams[f];
     c.ops.assign(fams[f].size(), 0);
-    c.origin = fmt::format("lattice of {} rings", fams[f].size());
     c.removed = removed;
     c.quality = pj.min_quality;
     c.floor = fam_floor;
@@ -830,26 +840,60 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   std::vector<std::vector<int>> of_part(parts.size());
   for (std::size_t i = 0; i < cands.size(); ++i) of_part[static_cast<std::size_t>(cand_part[i])].push_back(static_cast<int>(i));
   std::vector<Selection> sels(parts.size());
-  std::vector<std::vector<std::pair<int, int>>> part_conflicts(parts.size());
+  std::vector<std::vector<Candidate*>> part_cands(parts.size());
+  std::vector<std::vector<Sharing>> part_sharing(parts.size());
+  std::vector<SelectionProblem> problems(parts.size());
   parallel_for(parts.size(), threads, [&](std::size_t p) {
     if (of_part[p].empty()) return;
-    std::vector<Candidate*> mine;
+    std::vector<Candidate*>& mine = part_cands[p];
     for (int i : of_part[p]) mine.push_back(&cands[static_cast<std::size_t>(i)]);
-    SelectionProblem sp;
+    SelectionProblem& sp = problems[p];
     sp.goal = parts[p].goal;
     sp.tolerance = parts[p].tolerance;
     sp.min_quality = uncertain;
-    std::vector<Sharing> sharing;
-    sp.conflicts = conflicts_of(m, mine, sharing);
+    sp.conflicts = conflicts_of(m, mine, part_sharing[p]);
     for (const Candidate* c : mine) {
       // Quads shared with possible partners count half: the selection adds counts up.
       const double est = static_cast<double>(c->removed) - c->shared;
       sp.candidates.push_back({static_cast<std::size_t>(std::max(1.0, std::round(est))), c->min_quality});
     }
-    sels[p] = select_lassos(sp, opt.selection);
-    keep_window(mine, sharing, sp, opt.selection, sels[p]);
-    part_conflicts[p] = std::move(sp.conflicts);
   });
+  // Each part's selection is a task, the largest first. A part too large for the others to keep
+  // the remaining cores busy beside it (a frontal plate's pass 1 is one large part and a few
+  // small ones) gets the second selection keep_window may need, with every quad counted whole,
+  // as a task of its own, made beside its first. Either way keep_window gets the same sets: the
+  // bytes do not depend on the threads.
+  const std::size_t workers = static_cast<std::size_t>(std::max(1, threads));
+  std::vector<std::size_t> busy;
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    if (!of_part[p].empty()) busy.push_back(p);
+  std::stable_sort(busy.begin(), busy.end(), [&](std::size_t a, std::size_t b) { return of_part[a].size() > of_part[b].size(); });
+  std::vector<std::pair<std::size_t, bool>> tasks;  // (part, the selection with whole counts)
+  std::vector<std::uint8_t> beside(parts.size(), 0);
+  for (const std::size_t p : busy) {
+    tasks.emplace_back(p, false);
+    if (workers > 1 && of_part[p].size() * workers >= cands.size()) {
+      beside[p] = 1;
+      tasks.emplace_back(p, true);
+    }
+  }
+  std::vector<Selection> wholes(parts.size());
+  parallel_for(tasks.size(), threads, [&](std::size_t k) {
+    const auto [p, whole] = tasks[k];
+    if (whole) {
+      SelectionProblem sp = problems[p];
+      for (std::size_t i = 0; i < sp.candidates.size(); ++i) sp.candidates[i].removed = part_cands[p][i]->removed;
+      wholes[p] = select_lassos(sp, opt.selection);
+      return;
+    }
+    sels[p] = select_lassos(problems[p], opt.selection);
+  });
+  parallel_for(busy.size(), threads, [&](std::size_t k) {
+    const std::size_t p = busy[k];
+    keep_window(part_cands[p], part_sharing[p], problems[p], opt.selection, sels[p], beside[p] ? &wholes[p] : nullptr);
+  });
+  std::vector<std::vector<std::pair<int, int>>> part_conflicts(parts.size());
+  for (std::size_t p = 0; p < parts.size(); ++p) part_conflicts[p] = std::move(problems[p].conflicts);
   std::vector<int> chosen;
   std::vector<std::uint8_t> is_chosen(cands.size(), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {

@@ -111,11 +111,58 @@ class BitRows {
 // ---------------------------------------------------------------------------------------------
 // The usable candidates (quality >= min_quality, 0 < removed <= goal + tolerance, no conflict with
 // themselves), renumbered 0..n-1 in the order of their original indices.
+//! Neighbour lists in one array (compressed rows): adj[v] is v's sorted list, no duplicates.
+class Adjacency {
+ public:
+  struct Row {
+    const int* b;
+    const int* e;
+    const int* begin() const { return b; }
+    const int* end() const { return e; }
+    std::size_t size() const { return static_cast<std::size_t>(e - b); }
+  };
+  Row operator[](std::size_t v) const { return {to_.data() + start_[v], to_.data() + start_[v + 1]}; }
+  std::size_t size() const { return start_.empty() ? 0 : start_.size() - 1; }
+  //! For a graph of n vertices whose edges (a, b), a != b, each either way or both, are what
+  //! `edges(f)` calls f(a, b) with (twice: once to count, once to place).
+  template <class Edges>
+  void build(std::size_t n, const Edges& edges) {
+    start_.assign(n + 1, 0);
+    edges([&](int a, int b) {
+      ++start_[static_cast<std::size_t>(a) + 1];
+      ++start_[static_cast<std::size_t>(b) + 1];
+    });
+    for (std::size_t v = 0; v < n; ++v) start_[v + 1] += start_[v];
+    to_.resize(start_[n]);
+    std::vector<std::size_t> at(start_.begin(), start_.end() - 1);
+    edges([&](int a, int b) {
+      to_[at[static_cast<std::size_t>(a)]++] = b;
+      to_[at[static_cast<std::size_t>(b)]++] = a;
+    });
+    // Sort each row and drop repeats, closing the gaps.
+    std::size_t out = 0;
+    for (std::size_t v = 0; v < n; ++v) {
+      const std::size_t b = start_[v], e = start_[v + 1];
+      std::sort(to_.begin() + static_cast<std::ptrdiff_t>(b), to_.begin() + static_cast<std::ptrdiff_t>(e));
+      start_[v] = out;
+      for (std::size_t k = b; k < e; ++k)
+        if (k == b || to_[k] != to_[k - 1]) to_[out++] = to_[k];
+    }
+    start_[n] = out;
+    to_.resize(out);
+    to_.shrink_to_fit();
+  }
+
+ private:
+  std::vector<std::size_t> start_;
+  std::vector<int> to_;
+};
+
 struct Graph {
   std::vector<int> original;
   std::vector<Weight> w;
   std::vector<double> q;
-  std::vector<std::vector<int>> adj;  // sorted, no duplicates
+  Adjacency adj;
 };
 
 struct Budget {
@@ -346,7 +393,7 @@ class MaxIndependentSet {
     }
     for (std::size_t a = 0; a < nb.size(); ++a)
       for (std::size_t b = a + 1; b < nb.size(); ++b) {
-        const auto& la = g_.adj[static_cast<std::size_t>(nb[a])];
+        const Adjacency::Row la = g_.adj[static_cast<std::size_t>(nb[a])];
         if (!std::binary_search(la.begin(), la.end(), nb[b])) return false;
       }
     return true;
@@ -912,17 +959,12 @@ Graph build_graph(const SelectionProblem& p, Weight upper) {
     g.w.push_back(p.candidates[i].removed);
     g.q.push_back(p.candidates[i].quality);
   }
-  g.adj.resize(g.original.size());
-  for (const auto& [a, b] : p.conflicts) {
-    const int la = local[static_cast<std::size_t>(a)], lb = local[static_cast<std::size_t>(b)];
-    if (la < 0 || lb < 0 || la == lb) continue;
-    g.adj[static_cast<std::size_t>(la)].push_back(lb);
-    g.adj[static_cast<std::size_t>(lb)].push_back(la);
-  }
-  for (auto& a : g.adj) {
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end()), a.end());
-  }
+  g.adj.build(g.original.size(), [&](const auto& f) {
+    for (const auto& [a, b] : p.conflicts) {
+      const int la = local[static_cast<std::size_t>(a)], lb = local[static_cast<std::size_t>(b)];
+      if (la >= 0 && lb >= 0 && la != lb) f(la, lb);
+    }
+  });
   return g;
 }
 
