@@ -971,7 +971,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
 
   // Repair: where a chosen pull was refused, the candidates it kept out (its neighbours in the
   // conflict graph) get their chance, if nothing pulled conflicts with them and the pass has not
-  // changed their quads.
+  // changed their quads: best ranked first, as the selection ranks them (an uncertain neighbour
+  // projected far below its floor takes a place only where no better one wants it), ties in
+  // candidate order.
   std::vector<std::uint8_t> refused(cands.size(), 0), accepted(cands.size(), 0);
   bool any_refused = false;
   for (const Cluster& c : clusters)
@@ -998,7 +1000,12 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       for (std::size_t k = 0; k < ids.size(); ++k)
         if (accepted[static_cast<std::size_t>(ids[k])])
           for (int b : adj[k]) blocked[static_cast<std::size_t>(b)] = 1;
-      for (std::size_t k = 0; k < ids.size(); ++k) {
+      std::vector<std::size_t> order(ids.size());
+      for (std::size_t k = 0; k < ids.size(); ++k) order[k] = k;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return cands[static_cast<std::size_t>(ids[a])].min_quality > cands[static_cast<std::size_t>(ids[b])].min_quality;
+      });
+      for (const std::size_t k : order) {
         const int g = ids[k];
         const Candidate& c = cands[static_cast<std::size_t>(g)];
         if (is_chosen[static_cast<std::size_t>(g)] || blocked[k]) continue;
