@@ -1,6 +1,7 @@
 #include "quadlasso/coarsen/coarsen.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cfloat>
 #include <chrono>
 #include <deque>
@@ -261,6 +262,17 @@ std::size_t projected_total(const std::vector<Candidate*>& cands, const std::vec
 // the same problem with every candidate counted whole (a set of those never removes more than it
 // counts), then, from the better of the two, candidates dropped while over and added while under
 // (each step the one that lands nearest the goal; ties: the better rank, then the lower index).
+// Whether keep_window has anything to do: the set's exact total misses the window.
+bool window_missed(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing, const SelectionProblem& sp,
+                   const Selection& sel) {
+  if (sel.chosen.empty()) return false;
+  const std::size_t lo = sp.goal > sp.tolerance ? sp.goal - sp.tolerance : 0, hi = sp.goal + sp.tolerance;
+  std::vector<std::uint8_t> in(cands.size(), 0);
+  for (int c : sel.chosen) in[static_cast<std::size_t>(c)] = 1;
+  const std::size_t total = projected_total(cands, sharing, in);
+  return total < lo || total > hi;
+}
+
 // `whole`, when given, is that second selection made beforehand (on a core that was idle).
 void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing, SelectionProblem sp,
                  const SelectionOptions& so, Selection& sel, const Selection* whole_made = nullptr) {
@@ -861,7 +873,8 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   // Each part's selection is a task, the largest first. A part too large for the others to keep
   // the remaining cores busy beside it (a frontal plate's pass 1 is one large part and a few
   // small ones) gets the second selection keep_window may need, with every quad counted whole,
-  // as a task of its own, made beside its first. Either way keep_window gets the same sets: the
+  // as a task of its own after the others, made beside its first; when the first turns out not
+  // to need it, it is stopped and thrown away. Either way keep_window gets the same sets: the
   // bytes do not depend on the threads.
   const std::size_t workers = static_cast<std::size_t>(std::max(1, threads));
   std::vector<std::size_t> busy;
@@ -870,23 +883,28 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   std::stable_sort(busy.begin(), busy.end(), [&](std::size_t a, std::size_t b) { return of_part[a].size() > of_part[b].size(); });
   std::vector<std::pair<std::size_t, bool>> tasks;  // (part, the selection with whole counts)
   std::vector<std::uint8_t> beside(parts.size(), 0);
-  for (const std::size_t p : busy) {
-    tasks.emplace_back(p, false);
+  for (const std::size_t p : busy) tasks.emplace_back(p, false);
+  for (const std::size_t p : busy)
     if (workers > 1 && of_part[p].size() * workers >= cands.size()) {
       beside[p] = 1;
       tasks.emplace_back(p, true);
     }
-  }
   std::vector<Selection> wholes(parts.size());
+  std::vector<std::atomic<bool>> not_needed(parts.size());
+  for (auto& f : not_needed) f.store(false);
   parallel_for(tasks.size(), threads, [&](std::size_t k) {
     const auto [p, whole] = tasks[k];
     if (whole) {
+      if (not_needed[p].load()) return;
       SelectionProblem sp = problems[p];
       for (std::size_t i = 0; i < sp.candidates.size(); ++i) sp.candidates[i].removed = part_cands[p][i]->removed;
-      wholes[p] = select_lassos(sp, opt.selection);
+      SelectionOptions so = opt.selection;
+      so.cancel = &not_needed[p];
+      wholes[p] = select_lassos(sp, so);
       return;
     }
     sels[p] = select_lassos(problems[p], opt.selection);
+    if (beside[p] && !window_missed(part_cands[p], part_sharing[p], problems[p], sels[p])) not_needed[p].store(true);
   });
   parallel_for(busy.size(), threads, [&](std::size_t k) {
     const std::size_t p = busy[k];

@@ -170,7 +170,9 @@ struct Budget {
   std::size_t max_nodes = 0;
   std::size_t work = 0;      // lassos looked at by the nodes (a node costs about that much)
   std::size_t max_work = 0;
-  bool spent() const { return nodes >= max_nodes || work >= max_work; }
+  const std::atomic<bool>* cancel = nullptr;
+  bool cancelled() const { return cancel != nullptr && cancel->load(std::memory_order_relaxed); }
+  bool spent() const { return nodes >= max_nodes || work >= max_work || cancelled(); }
   bool hit = false;
 };
 
@@ -578,9 +580,11 @@ struct FindResult {
 
 class Solver {
  public:
-  Solver(Graph g, std::size_t max_nodes, std::size_t max_work) : g_(std::move(g)), sc_(g_.w.size()), mwis_(g_, sc_, budget_) {
+  Solver(Graph g, std::size_t max_nodes, std::size_t max_work, const std::atomic<bool>* cancel)
+      : g_(std::move(g)), sc_(g_.w.size()), mwis_(g_, sc_, budget_) {
     budget_.max_nodes = max_nodes;
     budget_.max_work = max_work;
+    budget_.cancel = cancel;
   }
 
   const Graph& graph() const { return g_; }
@@ -1015,7 +1019,7 @@ Selection select_lassos(const SelectionProblem& problem, const SelectionOptions&
                                                                                               : options.max_work_per_candidate * n;
     max_work = std::min(max_work, std::max(options.min_work, scaled));
   }
-  Solver solver(build_graph(problem, lim.upper), options.max_nodes, max_work);
+  Solver solver(build_graph(problem, lim.upper), options.max_nodes, max_work, options.cancel);
   const Graph& g = solver.graph();
 
   // The distinct qualities, ascending: the thresholds tau to search over.
@@ -1031,7 +1035,7 @@ Selection select_lassos(const SelectionProblem& problem, const SelectionOptions&
   // search, each success moving up to the minimum quality of the set it found.
   const auto raise_threshold = [&](std::vector<int> known, const auto& feasible_at) {
     std::size_t lo = tau_index(known), hi = taus.size() - 1;
-    while (lo < hi) {
+    while (lo < hi && !solver.budget().cancelled()) {
       const std::size_t mid = lo + (hi - lo + 1) / 2;
       Level lv = solver.level(taus[mid]);
       FindResult r = feasible_at(lv);

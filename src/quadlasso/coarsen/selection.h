@@ -19,6 +19,7 @@
 //!   - A pair (i, i) in `conflicts` marks a lasso that runs alongside itself: it is never chosen.
 //!   - A conflict naming an index outside `candidates` throws std::invalid_argument.
 
+#include <atomic>
 #include <cstddef>
 #include <limits>
 #include <utility>
@@ -54,6 +55,9 @@ struct SelectionOptions {
   //! (meshes of nearly flat quads make a few hundred candidates with dense conflicts).
   std::size_t max_work_per_candidate = std::numeric_limits<std::size_t>::max();
   std::size_t min_work = 5'000;
+  //! When set and it turns true, the search stops as soon as it can and the result means
+  //! nothing (for a selection made ahead of knowing whether it will be needed).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct Selection {
