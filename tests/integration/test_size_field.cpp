@@ -351,12 +351,14 @@ TEST(CoarsenSizeField, ExpressionHalvesTheFarFieldAndKeepsTheRest) {
   EXPECT_EQ(rep["geo"], model("far-field.geo"));
 }
 
-// The reach asked for size fields, on three frontal models: a field asking twice the mean quad size on
+// The reach asked for size fields, on five frontal models: a field asking twice the mean quad size on
 // the right half of the model (half of it on the left, where nothing is too fine); every part of
 // the too-fine region loses at least 90% of its goal (quads before less quads after), within the
 // invariants and above the quality floor.
 TEST(CoarsenSizeField, EveryPartReachesNinetyPercentOfItsGoalOnFrontalModels) {
-  for (const char* name : {"plate-holes.geo", "embedded.geo", "l-bracket.geo", "plate-slot.geo"}) {
+  // (plate-many-holes.geo: its pass 1 has many refused pulls, and it reaches 90% only because the
+  // repair round takes their neighbours best ranked first: 84.8% when they were taken in order)
+  for (const char* name : {"plate-holes.geo", "embedded.geo", "l-bracket.geo", "plate-slot.geo", "plate-many-holes.geo"}) {
     SCOPED_TRACE(name);
     const std::string in = meshed(name);
     const MshDocument before = read_document(in);
