@@ -257,11 +257,6 @@ std::size_t projected_total(const std::vector<Candidate*>& cands, const std::vec
   return total > shared ? total - shared : 0;
 }
 
-// Brings a chosen set's exact projected total into [goal - tol, goal + tol] when the selection's
-// additive counts (shared quads counted half with every possible partner) put it outside: first
-// the same problem with every candidate counted whole (a set of those never removes more than it
-// counts), then, from the better of the two, candidates dropped while over and added while under
-// (each step the one that lands nearest the goal; ties: the better rank, then the lower index).
 // Whether keep_window has anything to do: the set's exact total misses the window.
 bool window_missed(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing, const SelectionProblem& sp,
                    const Selection& sel) {
@@ -273,9 +268,21 @@ bool window_missed(const std::vector<Candidate*>& cands, const std::vector<Shari
   return total < lo || total > hi;
 }
 
+// The same problem with every candidate counted whole (keep_window's second selection).
+SelectionProblem with_whole_counts(SelectionProblem sp, const std::vector<Candidate*>& cands) {
+  for (std::size_t i = 0; i < cands.size(); ++i) sp.candidates[i].removed = cands[i]->removed;
+  return sp;
+}
+
+// Brings a chosen set's exact projected total into [goal - tol, goal + tol] when the selection's
+// additive counts (shared quads counted half with every possible partner) put it outside: first
+// the same problem with every candidate counted whole (a set of those never removes more than it
+// counts), then, from the better of the two, candidates dropped while over and added while under
+// (each step the one that lands nearest the goal; ties: the better rank, then the lower index).
 // `whole`, when given, is that second selection made beforehand (on a core that was idle).
-void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing, SelectionProblem sp,
+void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing, const SelectionProblem& sp,
                  const SelectionOptions& so, Selection& sel, const Selection* whole_made = nullptr) {
+  if (!window_missed(cands, sharing, sp, sel)) return;
   const std::size_t n = cands.size();
   const std::size_t lo = sp.goal > sp.tolerance ? sp.goal - sp.tolerance : 0, hi = sp.goal + sp.tolerance;
   auto mask_of = [&](const Selection& s) {
@@ -286,9 +293,7 @@ void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing
   auto miss = [&](std::size_t t) { return t < lo ? lo - t : t > hi ? t - hi : 0; };
   std::vector<std::uint8_t> in = mask_of(sel);
   std::size_t total = projected_total(cands, sharing, in);
-  if (miss(total) == 0 || sel.chosen.empty()) return;
-  for (std::size_t i = 0; i < n; ++i) sp.candidates[i].removed = cands[i]->removed;
-  const Selection whole = whole_made != nullptr ? *whole_made : select_lassos(sp, so);
+  const Selection whole = whole_made != nullptr ? *whole_made : select_lassos(with_whole_counts(sp, cands), so);
   std::vector<std::uint8_t> in2 = mask_of(whole);
   const std::size_t total2 = projected_total(cands, sharing, in2);
   if (miss(total2) < miss(total) || (miss(total2) == miss(total) && total2 <= hi && total > hi)) {
@@ -896,11 +901,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     const auto [p, whole] = tasks[k];
     if (whole) {
       if (not_needed[p].load()) return;
-      SelectionProblem sp = problems[p];
-      for (std::size_t i = 0; i < sp.candidates.size(); ++i) sp.candidates[i].removed = part_cands[p][i]->removed;
       SelectionOptions so = opt.selection;
       so.cancel = &not_needed[p];
-      wholes[p] = select_lassos(sp, so);
+      wholes[p] = select_lassos(with_whole_counts(problems[p], part_cands[p]), so);
       return;
     }
     sels[p] = select_lassos(problems[p], opt.selection);

@@ -109,8 +109,6 @@ class BitRows {
 };
 
 // ---------------------------------------------------------------------------------------------
-// The usable candidates (quality >= min_quality, 0 < removed <= goal + tolerance, no conflict with
-// themselves), renumbered 0..n-1 in the order of their original indices.
 //! Neighbour lists in one array (compressed rows): adj[v] is v's sorted list, no duplicates.
 class Adjacency {
  public:
@@ -122,7 +120,6 @@ class Adjacency {
     std::size_t size() const { return static_cast<std::size_t>(e - b); }
   };
   Row operator[](std::size_t v) const { return {to_.data() + start_[v], to_.data() + start_[v + 1]}; }
-  std::size_t size() const { return start_.empty() ? 0 : start_.size() - 1; }
   //! For a graph of n vertices whose edges (a, b), a != b, each either way or both, are what
   //! `edges(f)` calls f(a, b) with (twice: once to count, once to place).
   template <class Edges>
@@ -158,6 +155,8 @@ class Adjacency {
   std::vector<int> to_;
 };
 
+// The usable candidates (quality >= min_quality, 0 < removed <= goal + tolerance, no conflict with
+// themselves), renumbered 0..n-1 in the order of their original indices.
 struct Graph {
   std::vector<int> original;
   std::vector<Weight> w;
