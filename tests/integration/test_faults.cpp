@@ -175,6 +175,30 @@ TEST(Faults, GmshWritingGarbageIsReported) {
   EXPECT_FALSE(exists(dir + "/out.msh"));
 }
 
+TEST(Faults, MeshingsStartedAtOnceEachMeshWithTheirOwnOptions) {
+  // Gmsh parses a -string option through a file in $HOME that every gmsh program under that
+  // HOME writes, reads and deletes: meshings started at once could read each other's options.
+  // The capped sphere takes two gmsh runs with different options (full-quad, refused on its
+  // periodic face, then the fallback); with -string, 2 of 40 such runs at once failed or gave
+  // another mesh. Every run here must give the mesh one run alone gives.
+  const std::string reference = read_text(meshed("capped-sphere.geo"));
+  const std::string dir = scratch_dir("meshings-at-once");
+  fs::create_directory(dir + "/home");
+  SpawnOptions opt;
+  opt.env = {{"HOME", dir + "/home"}};
+  constexpr int rounds = 4, at_once = 8;
+  for (int round = 0; round < rounds; ++round) {
+    std::vector<Spawned> runs;
+    for (int i = 0; i < at_once; ++i)
+      runs.push_back(spawn_cli({"mesh", model("capped-sphere.geo"), "-o", fmt::format("{}/{}.msh", dir, i), "-q"}, opt));
+    for (int i = 0; i < at_once; ++i) {
+      const RunResult r = wait_cli(runs[i]);
+      ASSERT_EQ(r.exit_code, 0) << "round " << round << ", run " << i << ": " << r.err;
+      EXPECT_TRUE(read_text(fmt::format("{}/{}.msh", dir, i)) == reference) << "round " << round << ", run " << i;
+    }
+  }
+}
+
 // ---------------------------------------------------------------- SIGINT and SIGTERM
 
 class Interrupt : public ::testing::TestWithParam<int> {};

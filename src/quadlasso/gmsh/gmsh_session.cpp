@@ -29,7 +29,7 @@ GmshSession::GmshSession() {
   bool expected = false;
   if (!g_alive.compare_exchange_strong(expected, true)) throw GmshError("internal: a Gmsh session is already open");
   gmsh_call("cannot start Gmsh", [] {
-    gmsh::initialize();
+    gmsh::initialize(0, nullptr, false);  // no ~/.gmshrc: results depend on the input alone
     configure();
     gmsh::logger::start();
   });
@@ -111,7 +111,7 @@ void GmshSession::reset() {
   gmsh_call("cannot reset Gmsh", [] {
     gmsh::logger::stop();
     gmsh::finalize();
-    gmsh::initialize();
+    gmsh::initialize(0, nullptr, false);  // no ~/.gmshrc: results depend on the input alone
     configure();
     gmsh::logger::start();
   });

@@ -219,21 +219,37 @@ MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult
   // The frontal-quad algorithm crashes without Mesh.CrossFieldClosestPoint = 0 in this Gmsh build
   // (no ANN library; see GMSH-NOTES). The size factor goes in as -clscale, which Gmsh applies
   // before it reads the model (structured models compute their cell counts from it).
-  const std::string base = fmt::format(
-      "General.NumThreads=1; Mesh.Algorithm={}; Mesh.CrossFieldClosestPoint=0; Mesh.RecombineAll=1; Mesh.Binary=0;",
-      gmsh_algorithm_number(opt.algorithm));
+  //
+  // Options go in as -setnumber, never as -string: Gmsh parses a -string by writing it to
+  // $HOME/.gmsh-tmp, reading that file back and deleting it, so two gmsh programs started at
+  // once under one HOME (two quadlasso commands, or the test suite's parallel jobs) can each read
+  // the other's options; a run of the per-surface fallback was seen to get another run's
+  // full-quad options and fail.
+  using Options = std::vector<std::pair<const char*, int>>;
+  const Options base = {{"General.NumThreads", 1},
+                        {"Mesh.Algorithm", gmsh_algorithm_number(opt.algorithm)},
+                        {"Mesh.CrossFieldClosestPoint", 0},
+                        {"Mesh.RecombineAll", 1},
+                        {"Mesh.Binary", 0}};
   struct Attempt {
     const char* name;
-    const char* options;
+    Options options;
   };
   const Attempt attempts[] = {
-      {"blossom full-quad", "Mesh.RecombinationAlgorithm=3;"},
-      {"simple full-quad", "Mesh.RecombinationAlgorithm=2;"},
-      {"all-quad subdivision", "Mesh.RecombinationAlgorithm=3; Mesh.SubdivisionAlgorithm=1;"},
+      {"blossom full-quad", {{"Mesh.RecombinationAlgorithm", 3}}},
+      {"simple full-quad", {{"Mesh.RecombinationAlgorithm", 2}}},
+      {"all-quad subdivision", {{"Mesh.RecombinationAlgorithm", 3}, {"Mesh.SubdivisionAlgorithm", 1}}},
   };
-  auto run = [&](const std::string& model, const std::string& options) {
-    const RunOutcome r = run_gmsh({gmsh_program(), model, "-2", "-format", "msh41", "-o", out, "-clscale",
-                                   fmt::format("{}", opt.size_factor), "-string", options});
+  auto run = [&](const std::string& model, const Options& first, const Options& then) {
+    std::vector<std::string> args = {gmsh_program(), model, "-2", "-format", "msh41", "-o", out, "-clscale",
+                                     fmt::format("{}", opt.size_factor)};
+    for (const Options* o : {&first, &then})
+      for (const auto& [name, value] : *o) {
+        args.push_back("-setnumber");
+        args.push_back(name);
+        args.push_back(std::to_string(value));
+      }
+    const RunOutcome r = run_gmsh(args);
     if (r.signal)
       throw GmshError(fmt::format("Gmsh crashed ({}) while meshing {} with the {} algorithm", strsignal(r.signal),
                                   geo_path, to_string(opt.algorithm)));
@@ -253,7 +269,7 @@ MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult
   std::vector<int> refused;     // surfaces on which the first attempt failed
   std::string refused_reason;
   for (const Attempt& a : attempts) {
-    const RunOutcome r = run(geo_path, base + " " + a.options);
+    const RunOutcome r = run(geo_path, base, a.options);
     const std::string err = first_error(r.output);
     if (r.exit_code != 0 || !err.empty()) {
       // Errors Gmsh logged while meshing particular surfaces (full-quad recombination refused on
@@ -291,9 +307,15 @@ MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult
   // and every surface takes the frontal algorithm, because frontal-quad and packing, followed by
   // subdivision, were seen to give different meshes when only the length of the environment
   // changed (a 3-D shell's planar face), and the same input must give the same mesh.
-  const RunOutcome r = run(geo_path, fmt::format("General.NumThreads=1; Mesh.Algorithm=6; Mesh.CrossFieldClosestPoint=0; "
-                                                 "Mesh.RecombineAll=1; Mesh.Binary=0; Mesh.RecombinationAlgorithm=1; "
-                                                 "Mesh.SubdivisionAlgorithm=1;"));
+  const RunOutcome r = run(geo_path,
+                           {{"General.NumThreads", 1},
+                            {"Mesh.Algorithm", 6},
+                            {"Mesh.CrossFieldClosestPoint", 0},
+                            {"Mesh.RecombineAll", 1},
+                            {"Mesh.Binary", 0},
+                            {"Mesh.RecombinationAlgorithm", 1},
+                            {"Mesh.SubdivisionAlgorithm", 1}},
+                           {});
   const std::string err = first_error(r.output);
   if (r.exit_code != 0 || !err.empty()) {
     const auto errors = errors_by_surface(r.output);
