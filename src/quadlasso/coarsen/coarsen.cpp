@@ -727,9 +727,27 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   // short, and operations may help, the corner operations are planned for real (serially: their
   // trials go through the journal), up to a budget of lasso quads a pass.
   t = Clock::now();
+  // The quality of every quad a lasso's footprint can meet (those with a node on a part's quad),
+  // measured once for the pass: the lassos' footprints overlap many times over.
+  std::vector<double> quality(m.quad_capacity(), std::nan(""));  // NaN: not measured
+  {
+    std::vector<std::uint8_t> near(m.quad_capacity(), 0);
+    std::vector<Quad> list, fan;
+    for (const Part& part : parts)
+      for (Quad q : part.quads)
+        for (int k = 0; k < 4; ++k) {
+          m.quads_around(m.corner(q, k), fan);
+          for (Quad f : fan)
+            if (!near[f.idx()]) {
+              near[f.idx()] = 1;
+              list.push_back(f);
+            }
+        }
+    parallel_for(list.size(), threads, [&](std::size_t i) { quality[list[i].idx()] = scaled_jacobian(m, list[i]); });
+  }
   parallel_for(lassos.size(), threads, [&](std::size_t i) {
     PassLasso& pl = lassos[i];
-    pl.floor = footprint_floor(m, pl.lasso.quads, asked);
+    pl.floor = footprint_floor(m, pl.lasso.quads, asked, &quality);
     pl.plain = project_pull(m, pl.lasso.quads, pl.lasso.joins(m), geometry, po.projection);
     const Projection& pj = pl.plain;
     pl.plain_removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;

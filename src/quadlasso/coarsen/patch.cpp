@@ -1,6 +1,7 @@
 #include "quadlasso/coarsen/patch.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "quadlasso/core/quality.h"
@@ -149,7 +150,7 @@ PatchDelta capture(const Journal& j, std::size_t mark) {
 
 }  // namespace
 
-double footprint_floor(const QuadMesh& m, const std::vector<Quad>& quads, double asked) {
+double footprint_floor(const QuadMesh& m, const std::vector<Quad>& quads, double asked, const std::vector<double>* quality) {
   thread_local StampSet seen;
   thread_local std::vector<Quad> fan;
   seen.clear();
@@ -159,7 +160,10 @@ double footprint_floor(const QuadMesh& m, const std::vector<Quad>& quads, double
     for (int k = 0; k < 4; ++k) {
       m.quads_around(m.corner(q, k), fan);
       for (Quad f : fan)
-        if (seen.insert(f.idx())) worst = std::min(worst, scaled_jacobian(m, f));
+        if (seen.insert(f.idx())) {
+          const double known = quality && f.idx() < quality->size() ? (*quality)[f.idx()] : std::nan("");
+          worst = std::min(worst, std::isnan(known) ? scaled_jacobian(m, f) : known);
+        }
     }
   }
   return worst;

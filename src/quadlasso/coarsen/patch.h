@@ -93,7 +93,11 @@ inline constexpr double kFloorSlack = 1e-9;
 //! The relative floor of a pull before it is made: the lower of `asked` and the worst scaled
 //! Jacobian of `quads` and of the quads that share a node with them (a lasso's quads: the quads its
 //! stitch changes). Reads the mesh only.
-double footprint_floor(const QuadMesh& m, const std::vector<Quad>& quads, double asked);
+//! `quality`, when given, holds the scaled Jacobian of every quad the footprint can meet (by quad
+//! index; NaN where not measured): lassos of one pass share most of their footprints, so a pass
+//! measures each quad once.
+double footprint_floor(const QuadMesh& m, const std::vector<Quad>& quads, double asked,
+                       const std::vector<double>* quality = nullptr);
 
 //! The worst scaled Jacobian, before the edits since `mark`, of the quads those edits changed
 //! (corners set, deleted) or whose corners they moved, among the quads that existed at `mark`

@@ -19,7 +19,8 @@ struct PlanScratch {
   std::vector<std::uint32_t> nodes;   // every joined node, sorted, once
   std::vector<std::uint32_t> parent;  // union-find over positions in `nodes`
   std::vector<std::pair<std::uint32_t, std::uint32_t>> by_root;  // (root's node, node)
-  std::vector<std::uint32_t> removed;  // quads to remove, sorted
+  StampMap<std::uint32_t> position;    // joined node -> its position in `nodes`
+  StampSet removed;                    // quads to remove
   std::vector<Quad> fan;
   std::vector<Node> points, curve_nodes, fixed;
   std::vector<int> point_tags, curve_tags, surface_tags;
@@ -70,9 +71,9 @@ void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std
   }
   std::sort(sc.nodes.begin(), sc.nodes.end());
   sc.nodes.erase(std::unique(sc.nodes.begin(), sc.nodes.end()), sc.nodes.end());
-  auto pos = [&](Node v) {
-    return static_cast<std::uint32_t>(std::lower_bound(sc.nodes.begin(), sc.nodes.end(), v.idx()) - sc.nodes.begin());
-  };
+  sc.position.clear();
+  for (std::uint32_t i = 0; i < sc.nodes.size(); ++i) sc.position.set(sc.nodes[i], i);
+  auto pos = [&](Node v) { return sc.position.get(v.idx(), 0); };  // every joined node is there
   sc.parent.resize(sc.nodes.size());
   for (std::uint32_t i = 0; i < sc.parent.size(); ++i) sc.parent[i] = i;
   for (auto [a, b] : joins) {
@@ -213,8 +214,8 @@ void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std
 
   // A node of the removed quads that keeps no quad and is not merged would be left alone.
   sc.removed.clear();
-  for (Quad q : plan.remove) sc.removed.push_back(q.idx());  // plan.remove is sorted
-  auto removed = [&](Quad q) { return std::binary_search(sc.removed.begin(), sc.removed.end(), q.idx()); };
+  for (Quad q : plan.remove) sc.removed.insert(q.idx());
+  auto removed = [&](Quad q) { return sc.removed.contains(q.idx()); };
   for (Quad q : plan.remove) {
     if (m.is_deleted(q)) {
       plan.refusal = fmt::format("quad {} is already deleted", m.tag(q));
@@ -223,7 +224,7 @@ void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std
     }
     for (int k = 0; k < 4; ++k) {
       const Node v = m.corner(q, k);
-      if (std::binary_search(sc.nodes.begin(), sc.nodes.end(), v.idx())) continue;
+      if (sc.position.contains(v.idx())) continue;  // a joined node
       m.quads_around(v, sc.fan);
       const bool keeps_one = std::any_of(sc.fan.begin(), sc.fan.end(), [&](Quad f) { return !removed(f); });
       if (!keeps_one) {
