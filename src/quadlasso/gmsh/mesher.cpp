@@ -226,11 +226,14 @@ MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult
   // the other's options; a run of the per-surface fallback was seen to get another run's
   // full-quad options and fail.
   using Options = std::vector<std::pair<const char*, int>>;
-  const Options base = {{"General.NumThreads", 1},
-                        {"Mesh.Algorithm", gmsh_algorithm_number(opt.algorithm)},
-                        {"Mesh.CrossFieldClosestPoint", 0},
-                        {"Mesh.RecombineAll", 1},
-                        {"Mesh.Binary", 0}};
+  auto base_with = [](int algorithm) -> Options {
+    return {{"General.NumThreads", 1},
+            {"Mesh.Algorithm", algorithm},
+            {"Mesh.CrossFieldClosestPoint", 0},
+            {"Mesh.RecombineAll", 1},
+            {"Mesh.Binary", 0}};
+  };
+  const Options base = base_with(gmsh_algorithm_number(opt.algorithm));
   struct Attempt {
     const char* name;
     Options options;
@@ -307,15 +310,7 @@ MshFile mesh_geo(const std::string& geo_path, const MeshOptions& opt, MeshResult
   // and every surface takes the frontal algorithm, because frontal-quad and packing, followed by
   // subdivision, were seen to give different meshes when only the length of the environment
   // changed (a 3-D shell's planar face), and the same input must give the same mesh.
-  const RunOutcome r = run(geo_path,
-                           {{"General.NumThreads", 1},
-                            {"Mesh.Algorithm", 6},
-                            {"Mesh.CrossFieldClosestPoint", 0},
-                            {"Mesh.RecombineAll", 1},
-                            {"Mesh.Binary", 0},
-                            {"Mesh.RecombinationAlgorithm", 1},
-                            {"Mesh.SubdivisionAlgorithm", 1}},
-                           {});
+  const RunOutcome r = run(geo_path, base_with(6), {{"Mesh.RecombinationAlgorithm", 1}, {"Mesh.SubdivisionAlgorithm", 1}});
   const std::string err = first_error(r.output);
   if (r.exit_code != 0 || !err.empty()) {
     const auto errors = errors_by_surface(r.output);
