@@ -756,6 +756,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     // the floor is still offered, as uncertain, and the real pull decides.
     pl.plain_ok = !adaptive && pj.legal && pl.plain_removed > 0;
   });
+  std::vector<double>().swap(quality);  // not needed past the floors; the pulls' peak comes later
   // (planned in patches, in parallel: a plan tries its operations for real, on its own copy)
   // A plan tries operations at each corner that projects short, re-projecting the lasso each
   // time: its cost grows as the square of the lasso's length, and long lassos are the ones it
