@@ -15,6 +15,18 @@
 
 namespace quadlasso {
 
+//! Makes room for index i: an eighth to spare, and at least half as much again as before (so a
+//! set that grows index by index copies itself a few times only). The arrays follow a mesh's
+//! indices, which a pass extends by a few as it makes nodes and quads: doubling kept up to twice
+//! the mesh's size for each of them. `resize` alone would double the capacity too, so the size
+//! is reserved first.
+template <class V>
+void grow(V& v, std::size_t i) {
+  const std::size_t n = std::max(i + 1 + i / 8, v.size() + v.size() / 2);
+  v.reserve(n);
+  v.resize(n);
+}
+
 class StampSet {
  public:
   //! Forgets every member.
@@ -26,7 +38,7 @@ class StampSet {
   }
   //! Adds i; false when it was already a member.
   bool insert(std::uint32_t i) {
-    if (i >= stamp_.size()) stamp_.resize(std::max<std::size_t>(i + 1, stamp_.size() * 2), 0u);
+    if (i >= stamp_.size()) grow(stamp_, i);
     if (stamp_[i] == epoch_) return false;
     stamp_[i] = epoch_;
     return true;
@@ -58,9 +70,9 @@ class StampMap {
   //! The value at i, made `init` first if absent; `fresh` tells which.
   T& get(std::uint32_t i, const T& init, bool* fresh = nullptr) {
     if (i >= stamp_.size()) {
-      const std::size_t n = std::max<std::size_t>(i + 1, stamp_.size() * 2);
-      stamp_.resize(n, 0u);
-      value_.resize(n);
+      grow(stamp_, i);
+      value_.reserve(stamp_.size());
+      value_.resize(stamp_.size());
     }
     const bool f = stamp_[i] != epoch_;
     if (f) {
