@@ -3,8 +3,9 @@
 //! Work spread over threads without changing the result.
 //!
 //! `parallel_for(n, threads, f)` calls f(i) once for every i in [0, n), on up to `threads`
-//! threads (the calling thread is one of them). Which thread runs which index is left to
-//! chance, so f must write only to slots of its own index (and to thread-local scratch): then
+//! threads made for the call (the calling thread waits; with one thread it does the work itself).
+//! Which thread runs which index is left to chance, so f must write only to slots of its own
+//! index (and to thread-local scratch): then
 //! the outcome is the same for any number of threads, which is how coarsening stays
 //! deterministic (the same bytes for 1 and 2 threads). An exception thrown by f is rethrown
 //! after every thread has stopped (the one of the lowest index when several throw).
@@ -47,10 +48,11 @@ void parallel_for(std::size_t n, int threads, F&& f) {
       }
     }
   };
+  // The calling thread only waits: thread-local scratch (sized by the mesh) lives as long as its
+  // thread, so work done here would keep one copy of every phase's scratch for the whole run.
   std::vector<std::thread> pool;
-  pool.reserve(workers - 1);
-  for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
+  pool.reserve(workers);
+  for (std::size_t t = 0; t < workers; ++t) pool.emplace_back(work);
   for (std::thread& t : pool) t.join();
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
