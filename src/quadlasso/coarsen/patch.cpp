@@ -67,10 +67,11 @@ bool touches_frozen(const Journal& j, std::size_t mark, const SubMesh& sub) {
       case EditRecord::Kind::set_corners: {
         // The frozen corners before and after must be the same nodes.
         const auto now = m.corners(Quad(rec.index));
-        for (Node a : rec.corners)
+        const auto was = rec.corners();
+        for (Node a : was)
           if (frozen(sub, a) && std::find(now.begin(), now.end(), a) == now.end()) return true;
         for (Node b : now)
-          if (frozen(sub, b) && std::find(rec.corners.begin(), rec.corners.end(), b) == rec.corners.end()) return true;
+          if (frozen(sub, b) && std::find(was.begin(), was.end(), b) == was.end()) return true;
         break;
       }
       default:
@@ -183,7 +184,7 @@ double worst_before(const Journal& j, std::size_t mark, std::size_t quads_at_mar
   quads.clear();
   const std::size_t nodes_at_mark = [&] {
     for (std::size_t r = mark; r < recs.size(); ++r)
-      if (recs[r].kind == EditRecord::Kind::add_node) return recs[r].high_water_node;
+      if (recs[r].kind == EditRecord::Kind::add_node) return recs[r].high_water_node();
     return m.node_capacity();
   }();
   auto add = [&](std::uint32_t q) {
@@ -216,11 +217,11 @@ double worst_before(const Journal& j, std::size_t mark, std::size_t quads_at_mar
   double worst = 2.0;
   for (Quad q : quads) {
     std::array<Node, 4> c = m.corners(q);
-    if (const std::size_t* r = first_corners.find(q.idx())) c = recs[*r].corners;
+    if (const std::size_t* r = first_corners.find(q.idx())) c = recs[*r].corners();
     std::array<Vec3, 4> p;
     for (std::size_t k = 0; k < 4; ++k) {
       const std::size_t* r = first_move.find(c[k].idx());
-      p[k] = r ? recs[*r].pos : m.position(c[k]);
+      p[k] = r ? recs[*r].pos() : m.position(c[k]);
     }
     worst = std::min(worst, scaled_jacobian(p, m.normal(q)));
   }

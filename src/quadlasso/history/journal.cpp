@@ -161,8 +161,7 @@ void Journal::lines_at(Node v, std::vector<Line>& out) const {
 
 Node Journal::add_node(const Vec3& p, const NodeClass& c) {
   EditRecord r(EditRecord::Kind::add_node);
-  r.high_water_node = mesh_.max_node_tag();
-  r.high_water_element = mesh_.max_element_tag();
+  r.record_high_water(mesh_.max_node_tag(), mesh_.max_element_tag());
   const Node v = mesh_.raw_add_node(p, mesh_.max_node_tag() + 1, c);
   r.index = v.idx();
   records_.push_back(r);
@@ -183,7 +182,7 @@ void Journal::move_node(Node v, const Vec3& p) {
   capture(v);
   EditRecord r(EditRecord::Kind::move_node);
   r.index = v.idx();
-  r.pos = mesh_.position(v);
+  r.record_pos(mesh_.position(v));
   records_.push_back(r);
   mesh_.raw_set_position(v, p);
 }
@@ -191,7 +190,7 @@ void Journal::move_node(Node v, const Vec3& p) {
 void Journal::set_class(Node v, const NodeClass& c) {
   EditRecord r(EditRecord::Kind::set_class);
   r.index = v.idx();
-  r.cls = mesh_.classification(v);
+  r.record_cls(mesh_.classification(v));
   records_.push_back(r);
   mesh_.raw_set_class(v, c);
 }
@@ -199,8 +198,7 @@ void Journal::set_class(Node v, const NodeClass& c) {
 Quad Journal::add_quad(const std::array<Node, 4>& corners, int surface) {
   for (Node c : corners) capture(c);
   EditRecord r(EditRecord::Kind::add_quad);
-  r.high_water_node = mesh_.max_node_tag();
-  r.high_water_element = mesh_.max_element_tag();
+  r.record_high_water(mesh_.max_node_tag(), mesh_.max_element_tag());
   const Quad q = mesh_.raw_add_quad(corners, surface, mesh_.max_element_tag() + 1);
   r.index = q.idx();
   records_.push_back(r);
@@ -221,15 +219,14 @@ void Journal::set_corners(Quad q, const std::array<Node, 4>& corners) {
   for (Node c : corners) capture(c);
   EditRecord r(EditRecord::Kind::set_corners);
   r.index = q.idx();
-  r.corners = mesh_.corners(q);
+  r.record_corners(mesh_.corners(q));
   records_.push_back(r);
   mesh_.raw_set_corners(q, corners);
 }
 
 Line Journal::add_line(Node a, Node b, int curve) {
   EditRecord r(EditRecord::Kind::add_line);
-  r.high_water_node = mesh_.max_node_tag();
-  r.high_water_element = mesh_.max_element_tag();
+  r.record_high_water(mesh_.max_node_tag(), mesh_.max_element_tag());
   const Line l = mesh_.raw_add_line(a, b, curve, mesh_.max_element_tag() + 1);
   r.index = l.idx();
   records_.push_back(r);
@@ -250,7 +247,7 @@ void Journal::delete_line(Line l) {
 void Journal::set_line_nodes(Line l, Node a, Node b) {
   EditRecord r(EditRecord::Kind::set_line_nodes);
   r.index = l.idx();
-  r.line = mesh_.line_nodes(l);
+  r.record_line(mesh_.line_nodes(l));
   records_.push_back(r);
   index_line(l, false);
   mesh_.raw_set_line_nodes(l, a, b);
@@ -267,7 +264,7 @@ void Journal::apply_inverse(const EditRecord& r) {
     case EditRecord::Kind::add_node:
       assert(r.index + 1 == m.node_capacity());
       m.raw_pop_node();
-      m.raw_set_high_water(r.high_water_node, r.high_water_element);
+      m.raw_set_high_water(r.high_water_node(), r.high_water_element());
       break;
     case EditRecord::Kind::delete_node:
       m.raw_set_node_deleted(Node(r.index), false);
@@ -276,16 +273,16 @@ void Journal::apply_inverse(const EditRecord& r) {
       break;
     case EditRecord::Kind::move_node:
       capture(Node(r.index));
-      m.raw_set_position(Node(r.index), r.pos);
+      m.raw_set_position(Node(r.index), r.pos());
       break;
     case EditRecord::Kind::set_class:
-      m.raw_set_class(Node(r.index), r.cls);
+      m.raw_set_class(Node(r.index), r.cls());
       break;
     case EditRecord::Kind::add_quad:
       assert(r.index + 1 == m.quad_capacity());
       capture_quad(Quad(r.index));
       m.raw_pop_quad();
-      m.raw_set_high_water(r.high_water_node, r.high_water_element);
+      m.raw_set_high_water(r.high_water_node(), r.high_water_element());
       break;
     case EditRecord::Kind::delete_quad:
       capture_quad(Quad(r.index));
@@ -293,14 +290,14 @@ void Journal::apply_inverse(const EditRecord& r) {
       break;
     case EditRecord::Kind::set_corners:
       capture_quad(Quad(r.index));
-      for (Node c : r.corners) capture(c);
-      m.raw_set_corners(Quad(r.index), r.corners);
+      for (Node c : r.corners()) capture(c);
+      m.raw_set_corners(Quad(r.index), r.corners());
       break;
     case EditRecord::Kind::add_line:
       assert(r.index + 1 == m.line_capacity());
       index_line(Line(r.index), false);
       m.raw_pop_line();
-      m.raw_set_high_water(r.high_water_node, r.high_water_element);
+      m.raw_set_high_water(r.high_water_node(), r.high_water_element());
       break;
     case EditRecord::Kind::delete_line:
       m.raw_set_line_deleted(Line(r.index), false);
@@ -308,7 +305,7 @@ void Journal::apply_inverse(const EditRecord& r) {
       break;
     case EditRecord::Kind::set_line_nodes:
       index_line(Line(r.index), false);
-      m.raw_set_line_nodes(Line(r.index), r.line[0], r.line[1]);
+      m.raw_set_line_nodes(Line(r.index), r.line()[0], r.line()[1]);
       index_line(Line(r.index), true);
       break;
   }
@@ -366,31 +363,31 @@ void Transaction::rollback() {
     switch (r.kind) {
       case EditRecord::Kind::add_node:
         m.raw_pop_node();
-        m.raw_set_high_water(r.high_water_node, r.high_water_element);
+        m.raw_set_high_water(r.high_water_node(), r.high_water_element());
         break;
       case EditRecord::Kind::delete_node:
         m.raw_set_node_deleted(Node(r.index), false);
         break;
       case EditRecord::Kind::move_node:
-        m.raw_set_position(Node(r.index), r.pos);
+        m.raw_set_position(Node(r.index), r.pos());
         break;
       case EditRecord::Kind::set_class:
-        m.raw_set_class(Node(r.index), r.cls);
+        m.raw_set_class(Node(r.index), r.cls());
         break;
       case EditRecord::Kind::add_quad:
         m.raw_pop_quad();
-        m.raw_set_high_water(r.high_water_node, r.high_water_element);
+        m.raw_set_high_water(r.high_water_node(), r.high_water_element());
         break;
       case EditRecord::Kind::delete_quad:
         m.raw_set_quad_deleted(Quad(r.index), false);
         break;
       case EditRecord::Kind::set_corners:
-        m.raw_set_corners(Quad(r.index), r.corners);
+        m.raw_set_corners(Quad(r.index), r.corners());
         break;
       case EditRecord::Kind::add_line:
         j_.index_line(Line(r.index), false);
         m.raw_pop_line();
-        m.raw_set_high_water(r.high_water_node, r.high_water_element);
+        m.raw_set_high_water(r.high_water_node(), r.high_water_element());
         break;
       case EditRecord::Kind::delete_line:
         m.raw_set_line_deleted(Line(r.index), false);
@@ -398,7 +395,7 @@ void Transaction::rollback() {
         break;
       case EditRecord::Kind::set_line_nodes:
         j_.index_line(Line(r.index), false);
-        m.raw_set_line_nodes(Line(r.index), r.line[0], r.line[1]);
+        m.raw_set_line_nodes(Line(r.index), r.line()[0], r.line()[1]);
         j_.index_line(Line(r.index), true);
         break;
     }

@@ -16,6 +16,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -42,12 +44,49 @@ struct EditRecord {
   explicit EditRecord(Kind k) : kind(k) {}
   Kind kind;
   std::uint32_t index = 0;
-  Vec3 pos = Vec3::Zero();
-  NodeClass cls;
-  std::array<Node, 4> corners{};
-  std::array<Node, 2> line{};
-  std::size_t high_water_node = 0, high_water_element = 0;  //!< before an add_*
+
+  //! What the edit changed, as it was before: one of these by kind (move_node: pos, set_class:
+  //! cls, set_corners: corners, set_line_nodes: line, add_*: the tag high-water marks). They
+  //! share one payload of 24 bytes, so a record takes 32 (the journal holds millions).
+  Vec3 pos() const { return {d_[0], d_[1], d_[2]}; }
+  NodeClass cls() const { return from_payload<NodeClass>(); }
+  std::array<Node, 4> corners() const {
+    const auto i = from_payload<std::array<std::uint32_t, 4>>();
+    return {Node(i[0]), Node(i[1]), Node(i[2]), Node(i[3])};
+  }
+  std::array<Node, 2> line() const {
+    const auto i = from_payload<std::array<std::uint32_t, 2>>();
+    return {Node(i[0]), Node(i[1])};
+  }
+  std::size_t high_water_node() const { return from_payload<std::array<std::uint64_t, 2>>()[0]; }
+  std::size_t high_water_element() const { return from_payload<std::array<std::uint64_t, 2>>()[1]; }
+
+  void record_pos(const Vec3& p) { d_[0] = p.x(), d_[1] = p.y(), d_[2] = p.z(); }
+  void record_cls(const NodeClass& c) { to_payload(c); }
+  void record_corners(const std::array<Node, 4>& c) {
+    to_payload(std::array<std::uint32_t, 4>{c[0].idx(), c[1].idx(), c[2].idx(), c[3].idx()});
+  }
+  void record_line(const std::array<Node, 2>& l) { to_payload(std::array<std::uint32_t, 2>{l[0].idx(), l[1].idx()}); }
+  void record_high_water(std::size_t node, std::size_t element) {
+    to_payload(std::array<std::uint64_t, 2>{node, element});
+  }
+
+ private:
+  template <class T>
+  T from_payload() const {
+    static_assert(std::is_trivially_copyable_v<T> && sizeof(T) <= sizeof(d_));
+    T t;
+    std::memcpy(&t, d_, sizeof(T));
+    return t;
+  }
+  template <class T>
+  void to_payload(const T& t) {
+    static_assert(std::is_trivially_copyable_v<T> && sizeof(T) <= sizeof(d_));
+    std::memcpy(d_, &t, sizeof(T));
+  }
+  double d_[3] = {0, 0, 0};
 };
+static_assert(sizeof(EditRecord) == 32);
 
 //! The journal's records, in chunks of at most 4096 that never move: the journal grows without
 //! copying what it holds (a doubling vector held both copies at once: 138 MB of the 1M bench

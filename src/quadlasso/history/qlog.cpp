@@ -218,11 +218,11 @@ class IndexState {
         node_deleted_[i] = 0;
         track(i, +1);
         break;
-      case EditRecord::Kind::move_node: bad(n_nodes_); pos_[i] = r.pos; break;
+      case EditRecord::Kind::move_node: bad(n_nodes_); pos_[i] = r.pos(); break;
       case EditRecord::Kind::set_class:
         bad(n_nodes_);
         track(i, -1);
-        cls_[i] = r.cls;
+        cls_[i] = r.cls();
         track(i, +1);
         break;
       case EditRecord::Kind::add_quad:
@@ -235,7 +235,7 @@ class IndexState {
       case EditRecord::Kind::set_corners:
         bad(n_quads_);
         unlink(i);
-        corners_[i] = r.corners;
+        corners_[i] = r.corners();
         link(i);
         break;
       case EditRecord::Kind::add_line:
@@ -244,7 +244,7 @@ class IndexState {
         set_tags(r);
         break;
       case EditRecord::Kind::delete_line: bad(n_lines_); line_deleted_[i] = 0; break;
-      case EditRecord::Kind::set_line_nodes: bad(n_lines_); line_nodes_[i] = r.line; break;
+      case EditRecord::Kind::set_line_nodes: bad(n_lines_); line_nodes_[i] = r.line(); break;
     }
   }
 
@@ -321,8 +321,8 @@ class IndexState {
 
  private:
   void set_tags(const EditRecord& r) {
-    node_tags_ = r.high_water_node;
-    element_tags_ = r.high_water_element;
+    node_tags_ = r.high_water_node();
+    element_tags_ = r.high_water_element();
   }
   std::array<Node, 4> file_corners(std::size_t i) const {
     const std::array<Node, 4>& c = corners_[i];
