@@ -115,6 +115,11 @@ PatchDelta capture(const Journal& j, std::size_t mark) {
   std::sort(quads.begin(), quads.end());
   std::sort(lines.begin(), lines.end());
   PatchDelta d;
+  // Exactly as long as needed: a big cluster's delta holds a node state for every node it moved
+  // until it is written (a growing vector would keep up to twice that).
+  d.nodes.reserve(nodes.size());
+  d.quads.reserve(quads.size());
+  d.lines.reserve(lines.size());
   for (std::uint32_t i : nodes) {
     PatchDelta::NodeState s;
     s.local = i;
