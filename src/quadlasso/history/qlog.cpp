@@ -478,12 +478,20 @@ void record_group(IndexState& st, const EditRecords& records, std::size_t s, std
     }
   }
 
+  // Every list at most as long as the entities touched, reserved so (a pass's big cluster makes
+  // groups of hundreds of thousands of changes: grown by doubling, they held up to twice that).
   std::vector<LogChange<LoggedNode>> nodes;
   std::vector<std::size_t> node_index;
   std::vector<LogChange<LoggedQuad>> quads;
   std::vector<std::size_t> quad_index;
   std::vector<LogChange<LoggedLine>> lines;
   std::vector<std::size_t> line_index;
+  nodes.reserve(tn.size());
+  node_index.reserve(tn.size());
+  quads.reserve(tq.size());
+  quad_index.reserve(tq.size());
+  lines.reserve(tl.size());
+  line_index.reserve(tl.size());
   for (std::size_t i : tn) {
     LogChange<LoggedNode> c;
     c.tag = st.node_tag(i);
@@ -565,12 +573,37 @@ void record_group(IndexState& st, const EditRecords& records, std::size_t s, std
   });
   std::map<int, std::size_t> part_of_root;  // root -> index in out
   const std::size_t first_out = out.size();
-  for (const Entry& en : entries) {
+  std::vector<std::size_t> group_of(entries.size());
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const Entry& en = entries[k];
     const std::size_t index = en.kind == node_kind ? node_index[en.k] : en.kind == quad_kind ? quad_index[en.k] : line_index[en.k];
     const int r = parts.root(parts.id(en.kind, index));
     auto [it, fresh] = part_of_root.emplace(r, out.size());
     if (fresh) out.emplace_back();
-    LogGroup& g = out[it->second];
+    group_of[k] = it->second;
+  }
+  {
+    std::vector<std::array<std::size_t, 4>> sizes(out.size() - first_out, {0, 0, 0, 0});  // nodes, quads, lines, footprint
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      auto& z = sizes[group_of[k] - first_out];
+      const Entry& en = entries[k];
+      if (en.kind == node_kind) {
+        ++z[0];
+        z[3] += footprint[en.k].size();
+      } else {
+        ++z[en.kind == quad_kind ? 1 : 2];
+      }
+    }
+    for (std::size_t g = 0; g < sizes.size(); ++g) {
+      out[first_out + g].nodes.reserve(sizes[g][0]);
+      out[first_out + g].quads.reserve(sizes[g][1]);
+      out[first_out + g].lines.reserve(sizes[g][2]);
+      out[first_out + g].footprint.reserve(sizes[g][3]);
+    }
+  }
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const Entry& en = entries[k];
+    LogGroup& g = out[group_of[k]];
     if (en.kind == node_kind) {
       g.nodes.push_back(nodes[en.k]);
       for (std::size_t q : footprint[en.k]) g.footprint.push_back(st.quad_tag(q));
