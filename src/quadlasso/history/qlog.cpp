@@ -114,7 +114,14 @@ std::string sha256_hex(std::string_view bytes) {
   return s.hex();
 }
 
-std::string fingerprint(const MshDocument& doc) { return sha256_hex(format_document(doc, 4, false)); }
+// The digest of the text format_document(doc, 4, false) writes, hashed as it is made: a large
+// mesh's text is never held (on the 1M bench square it was a string of 200 MB, made for every
+// fingerprint a log takes).
+std::string fingerprint(const MshDocument& doc) {
+  Sha256 s;
+  stream_document(doc, [&s](std::string_view text) { s.update(text); }, 4, false);
+  return s.hex();
+}
 
 std::string view_digest(const MshView& v) {
   Sha256 s;

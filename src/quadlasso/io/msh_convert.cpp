@@ -466,6 +466,13 @@ std::string format_document(const MshDocument& doc, int version_major, bool with
   return format_msh(to_msh(doc, nullptr, with_pass_through), opt);
 }
 
+void stream_document(const MshDocument& doc, const std::function<void(std::string_view)>& sink, int version_major,
+                     bool with_pass_through) {
+  MshWriteOptions opt;
+  opt.version_major = version_major;
+  stream_msh(to_msh(doc, nullptr, with_pass_through), sink, opt);
+}
+
 void write_document(const std::string& path, const MshDocument& doc, int version_major) {
   MshWriteOptions opt;
   opt.version_major = version_major;

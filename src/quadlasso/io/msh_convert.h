@@ -16,8 +16,10 @@
 //! reason, once coarsening has changed that part of the mesh. Raw sections ($Comments,
 //! $InterpolationScheme, sections of other programs) are always written back.
 
+#include <functional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -79,5 +81,8 @@ MshDocument read_document(const std::string& path);
 //! to_msh + write_msh, in format 4.1 (`version_major` 4) or 2.2 (2).
 void write_document(const std::string& path, const MshDocument& doc, int version_major = 4);
 std::string format_document(const MshDocument& doc, int version_major = 4, bool with_pass_through = true);
+//! The text of format_document handed to `sink` piece by piece (stream_msh).
+void stream_document(const MshDocument& doc, const std::function<void(std::string_view)>& sink, int version_major = 4,
+                     bool with_pass_through = true);
 
 }  // namespace quadlasso

@@ -678,6 +678,13 @@ std::string format_msh(const MshFile& file, const MshWriteOptions& opt) {
   return text;
 }
 
+void stream_msh(const MshFile& file, const std::function<void(std::string_view)>& sink, const MshWriteOptions& opt) {
+  const int version = checked_version(opt);
+  validate(file, version);
+  Emitter out(sink);
+  emit(out, file, version);
+}
+
 void write_msh(const std::string& path, const MshFile& file, const MshWriteOptions& opt) {
   const int version = checked_version(opt);
   validate(file, version);

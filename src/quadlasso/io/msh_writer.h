@@ -2,7 +2,9 @@
 //! \file msh_writer.h
 //! Writes an MshFile as Gmsh ASCII `.msh`, format 4.1 or 2.2.
 
+#include <functional>
 #include <string>
+#include <string_view>
 
 #include "quadlasso/io/msh_model.h"
 
@@ -15,6 +17,10 @@ struct MshWriteOptions {
 //! The whole file as text. Coordinates are written in the shortest form that reads back to the
 //! same double, so a read-write round trip is exact.
 std::string format_msh(const MshFile& file, const MshWriteOptions& opt = {});
+
+//! The same text handed to `sink` piece by piece, in order, without holding all of it (for a
+//! digest of a large mesh).
+void stream_msh(const MshFile& file, const std::function<void(std::string_view)>& sink, const MshWriteOptions& opt = {});
 
 //! Writes atomically (temporary file + rename); throws OutputError.
 void write_msh(const std::string& path, const MshFile& file, const MshWriteOptions& opt = {});
