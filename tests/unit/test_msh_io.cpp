@@ -500,6 +500,32 @@ TEST(MshWrite41, RoundTripAndIdempotence) {
   EXPECT_EQ(format_msh(b), once);
 }
 
+TEST(MshWrite41, StreamedTextIsTheFormattedTextInPieces) {
+  // A file of several MB (one surface block of 60,000 more nodes) so that the writer hands it over
+  // in more than one piece: the pieces, joined, are format_msh's text, in both versions.
+  MshFile f = parse_msh(kSmall41, "small.msh");
+  MshNodeBlock& surf = f.node_blocks[3];
+  surf.parametric = false;
+  surf.uvw.clear();
+  for (std::size_t i = 0; i < 60000; ++i) {
+    surf.tags.push_back(1000 + i);
+    const double t = static_cast<double>(i);
+    surf.xyz.insert(surf.xyz.end(), {std::sqrt(2.0) * t, 1.0 / (t + 3.0), std::sin(t)});
+  }
+  for (const int version : {4, 2}) {
+    SCOPED_TRACE(version);
+    const MshWriteOptions opt{version};
+    std::string joined;
+    std::size_t pieces = 0;
+    stream_msh(f, [&](std::string_view s) {
+      joined.append(s);
+      ++pieces;
+    }, opt);
+    EXPECT_GT(pieces, 1u);
+    EXPECT_EQ(joined, format_msh(f, opt));
+  }
+}
+
 TEST(MshWrite41, HeaderCountsAndTagRanges) {
   MshFile f = parse_msh(kSmall41, "small.msh");
   f.element_blocks[2].tags = {100, 7};

@@ -61,7 +61,11 @@ struct EditRecord {
   std::size_t high_water_node() const { return from_payload<std::array<std::uint64_t, 2>>()[0]; }
   std::size_t high_water_element() const { return from_payload<std::array<std::uint64_t, 2>>()[1]; }
 
-  void record_pos(const Vec3& p) { d_[0] = p.x(), d_[1] = p.y(), d_[2] = p.z(); }
+  void record_pos(const Vec3& p) {
+    d_[0] = p.x();
+    d_[1] = p.y();
+    d_[2] = p.z();
+  }
   void record_cls(const NodeClass& c) { to_payload(c); }
   void record_corners(const std::array<Node, 4>& c) {
     to_payload(std::array<std::uint32_t, 4>{c[0].idx(), c[1].idx(), c[2].idx(), c[3].idx()});

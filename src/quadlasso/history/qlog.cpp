@@ -580,33 +580,33 @@ void record_group(IndexState& st, const EditRecords& records, std::size_t s, std
   });
   std::map<int, std::size_t> part_of_root;  // root -> index in out
   const std::size_t first_out = out.size();
+  // Each entry's group, and each new group's list lengths (nodes, quads, lines, footprint), so
+  // that its lists are filled at their exact lengths.
   std::vector<std::size_t> group_of(entries.size());
+  std::vector<std::array<std::size_t, 4>> sizes;
   for (std::size_t k = 0; k < entries.size(); ++k) {
     const Entry& en = entries[k];
     const std::size_t index = en.kind == node_kind ? node_index[en.k] : en.kind == quad_kind ? quad_index[en.k] : line_index[en.k];
     const int r = parts.root(parts.id(en.kind, index));
     auto [it, fresh] = part_of_root.emplace(r, out.size());
-    if (fresh) out.emplace_back();
+    if (fresh) {
+      out.emplace_back();
+      sizes.push_back({0, 0, 0, 0});
+    }
     group_of[k] = it->second;
+    auto& z = sizes[it->second - first_out];
+    if (en.kind == node_kind) {
+      ++z[0];
+      z[3] += footprint[en.k].size();
+    } else {
+      ++z[en.kind == quad_kind ? 1 : 2];
+    }
   }
-  {
-    std::vector<std::array<std::size_t, 4>> sizes(out.size() - first_out, {0, 0, 0, 0});  // nodes, quads, lines, footprint
-    for (std::size_t k = 0; k < entries.size(); ++k) {
-      auto& z = sizes[group_of[k] - first_out];
-      const Entry& en = entries[k];
-      if (en.kind == node_kind) {
-        ++z[0];
-        z[3] += footprint[en.k].size();
-      } else {
-        ++z[en.kind == quad_kind ? 1 : 2];
-      }
-    }
-    for (std::size_t g = 0; g < sizes.size(); ++g) {
-      out[first_out + g].nodes.reserve(sizes[g][0]);
-      out[first_out + g].quads.reserve(sizes[g][1]);
-      out[first_out + g].lines.reserve(sizes[g][2]);
-      out[first_out + g].footprint.reserve(sizes[g][3]);
-    }
+  for (std::size_t g = 0; g < sizes.size(); ++g) {
+    out[first_out + g].nodes.reserve(sizes[g][0]);
+    out[first_out + g].quads.reserve(sizes[g][1]);
+    out[first_out + g].lines.reserve(sizes[g][2]);
+    out[first_out + g].footprint.reserve(sizes[g][3]);
   }
   for (std::size_t k = 0; k < entries.size(); ++k) {
     const Entry& en = entries[k];

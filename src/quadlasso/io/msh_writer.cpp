@@ -659,9 +659,15 @@ void emit(Emitter& out, const MshFile& file, int version) {
 
 }  // namespace
 
-std::string format_msh(const MshFile& file, const MshWriteOptions& opt) {
+void stream_msh(const MshFile& file, const std::function<void(std::string_view)>& sink, const MshWriteOptions& opt) {
   const int version = checked_version(opt);
   validate(file, version);
+  Emitter out(sink);
+  emit(out, file, version);
+}
+
+std::string format_msh(const MshFile& file, const MshWriteOptions& opt) {
+  const int version = checked_version(opt);
   std::string text;
   // Growing an 80 MB string by doubling costs more than formatting it: reserve a generous
   // estimate instead (pages never written are never touched).
@@ -673,16 +679,8 @@ std::string format_msh(const MshFile& file, const MshWriteOptions& opt) {
   for (const MshRawSection& r : file.raw_sections) estimate += r.body.size() + 64;
   text.reserve(estimate);
   advise_huge_pages(text.data(), text.capacity());
-  Emitter out([&text](std::string_view s) { text.append(s); });
-  emit(out, file, version);
+  stream_msh(file, [&text](std::string_view s) { text.append(s); }, opt);
   return text;
-}
-
-void stream_msh(const MshFile& file, const std::function<void(std::string_view)>& sink, const MshWriteOptions& opt) {
-  const int version = checked_version(opt);
-  validate(file, version);
-  Emitter out(sink);
-  emit(out, file, version);
 }
 
 void write_msh(const std::string& path, const MshFile& file, const MshWriteOptions& opt) {
