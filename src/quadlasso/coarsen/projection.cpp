@@ -180,19 +180,28 @@ Projection project_pull(const QuadMesh& m, const std::vector<Quad>& remove, cons
       ln.pos = c / static_cast<double>(e - s);
       ln.placed = true;
     }
-  // Quality.
-  p.min_quality = DBL_MAX;
-  for (const Affected& a : sc.affected) {
-    std::array<Vec3, 4> pts;
-    bool degenerate = false;
-    for (std::size_t k = 0; k < 4; ++k) {
-      pts[k] = position(a.c[k]);
-      for (std::size_t j = 0; j < k; ++j) degenerate |= a.c[j] == a.c[k];
+  // Quality, relaxed; and, when asked, as stitched: every kept node at its group's target, every
+  // other node where the mesh has it.
+  auto worst = [&](auto&& at) {
+    double w = DBL_MAX;
+    for (const Affected& a : sc.affected) {
+      std::array<Vec3, 4> pts;
+      bool degenerate = false;
+      for (std::size_t k = 0; k < 4; ++k) {
+        pts[k] = at(a.c[k]);
+        for (std::size_t j = 0; j < k; ++j) degenerate |= a.c[j] == a.c[k];
+      }
+      const double sj = degenerate ? -1.0 : scaled_jacobian(m, m.surface(a.q), pts);
+      w = std::min(w, sj);
     }
-    const double sj = degenerate ? -1.0 : scaled_jacobian(m, m.surface(a.q), pts);
-    p.min_quality = std::min(p.min_quality, sj);
-  }
-  if (sc.affected.empty()) p.min_quality = 1.0;
+    return sc.affected.empty() ? 1.0 : w;
+  };
+  p.min_quality = worst(position);
+  if (p.min_quality < options.check_stitch_below)
+    p.min_quality_as_stitched = worst([&](int l) -> const Vec3& {
+      const LocalNode& ln = sc.nodes[static_cast<std::size_t>(l)];
+      return is_kept(l) ? plan.groups[static_cast<std::size_t>(ln.group)].target : m.position(Node(ln.node));
+    });
   sc.valence.resize(sc.nodes.size(), 0);  // nodes met around the ring after the count have none
   for (std::size_t n = 0; n < sc.nodes.size(); ++n) {
     const int val = sc.valence[n];

@@ -24,6 +24,12 @@ struct Projection {
   bool legal = false;         //!< the stitch respects the geometry (collapse.h)
   std::string refusal;        //!< why not, when not legal
   double min_quality = -1;    //!< worst projected scaled Jacobian around the stitch
+  //! The worst scaled Jacobian around the stitch as it stands, before any relaxation (every merged
+  //! group at its target, every other node where it is), measured only when `min_quality` falls
+  //! below ProjectionOptions::check_stitch_below (else -1). The smoothing after a pull never lets
+  //! the worst quality around a node drop (smooth.h), so the pull keeps at least this much where
+  //! it needs no valence repair; the relaxed figure is an estimate that can fall below it.
+  double min_quality_as_stitched = -1;
   int max_valence = 0;        //!< highest valence of a merged interior node
   std::size_t max_group = 0;  //!< most nodes merged into one (3 at a plain corner, more where jagged)
   //! Face opens the pull will need to bring every merged interior node back to valence 5 or less
@@ -34,6 +40,9 @@ struct Projection {
 
 struct ProjectionOptions {
   int relax_iterations = 6;
+  //! Measure the stitch as it stands too (Projection::min_quality_as_stitched) when the relaxed
+  //! estimate falls below this.
+  double check_stitch_below = -2;
 };
 
 //! Projects the pull of `remove` with the node pairs `joins`. With `focus` non-empty, only the
