@@ -241,6 +241,78 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::ui
   return candidate_lassos(m, QuadSet{&members, &label, 1}, opt);
 }
 
+std::vector<Lasso> region_chords(const QuadMesh& m, const QuadSet& region) {
+  std::vector<Lasso> out;
+  thread_local StampSet seen;  // 2 * quad + edge pair: the chords already walked through it
+  seen.clear();
+  const std::vector<Quad>& quads = *region.members;
+  std::vector<HalfEdge> crossings;
+  for (Quad q : quads) {
+    if (m.is_deleted(q)) continue;
+    for (int d = 0; d < 2; ++d) {
+      if (seen.contains(2 * q.idx() + static_cast<std::uint32_t>(d))) continue;
+      // Back to where the chord enters the set: the boundary, or all the way round.
+      const HalfEdge start = half_edge(q, d);
+      HalfEdge entry = start;
+      bool inside = true, closed = false;
+      for (;;) {
+        const HalfEdge t = m.twin(entry);
+        if (!t.is_valid()) break;
+        if (!region.contains(quad_of(t))) {
+          inside = false;
+          break;
+        }
+        const HalfEdge back = opposite_in_quad(t);
+        if (back == start) {
+          closed = true;
+          break;
+        }
+        entry = back;
+        if (seen.contains(2 * quad_of(entry).idx() + static_cast<std::uint32_t>(corner_of(entry) % 2))) {
+          inside = false;  // met again: it crosses itself (and was walked from there)
+          break;
+        }
+      }
+      // Forwards from there, marking every quad crossed.
+      crossings.clear();
+      const HalfEdge first = entry;
+      for (;;) {
+        crossings.push_back(entry);
+        seen.insert(2 * quad_of(entry).idx() + static_cast<std::uint32_t>(corner_of(entry) % 2));
+        const HalfEdge t = m.twin(opposite_in_quad(entry));
+        if (!t.is_valid()) break;
+        if (t == first) break;
+        if (!region.contains(quad_of(t))) {
+          inside = false;
+          break;
+        }
+        if (seen.contains(2 * quad_of(t).idx() + static_cast<std::uint32_t>(corner_of(t) % 2))) {
+          inside = false;  // a quad crossed twice the same way: the walk would not end
+          break;
+        }
+        entry = t;
+      }
+      if (!inside) continue;
+      Lasso l;
+      l.closed = closed;
+      l.quads.reserve(crossings.size());
+      for (HalfEdge h : crossings) l.quads.push_back(quad_of(h));
+      const std::size_t n = crossings.size();
+      for (std::size_t k = 0; k + 1 < n; ++k) l.exits.push_back(opposite_in_quad(crossings[k]));
+      if (closed) {
+        l.exits.push_back(opposite_in_quad(crossings.back()));
+      } else {
+        l.first_end = crossings.front();
+        l.last_end = opposite_in_quad(crossings.back());
+      }
+      if (!lasso_defect(m, l).empty()) continue;
+      l.origin = fmt::format("chord at quad {}", m.tag(q));
+      out.push_back(std::move(l));
+    }
+  }
+  return out;
+}
+
 std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, const CandidateOptions& opt) {
   std::vector<Lasso> out;
   const std::vector<Quad>& region_quads = *region.members;

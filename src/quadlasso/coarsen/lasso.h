@@ -71,6 +71,12 @@ struct CandidateOptions {
   std::size_t all_rings_up_to = 400;     //!< regions up to this size get a ring around every quad and node
 };
 std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, const CandidateOptions& options = {});
+//! The single chords of a set (paper, section 3) as lassos without corners: every chord whose
+//! quads all lie in the set, closed, or open with both ends on the domain boundary (a chord that
+//! runs out of the set cannot be pulled without changing quads outside it). Pulling one is the
+//! chord's collapse. Chords that cross or run alongside themselves are left out. Each is found
+//! once, from its first quad in the set's order; deterministic.
+std::vector<Lasso> region_chords(const QuadMesh& m, const QuadSet& region);
 //! The same for a region given as flags per quad index (1 = in the region).
 std::vector<Lasso> candidate_lassos(const QuadMesh& m, const std::vector<std::uint8_t>& region,
                                     const CandidateOptions& options = {});
