@@ -23,6 +23,7 @@ add_executable(quadlasso_unit_tests
   unit/test_engine.cpp
   unit/test_curved.cpp
   unit/test_corner_ops.cpp
+  unit/test_fallbacks.cpp
 )
 target_include_directories(quadlasso_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(quadlasso_unit_tests PRIVATE quadlasso GTest::gtest_main)

@@ -130,6 +130,34 @@ TEST(LassoMethod, StructuredGridLandsWithinTheToleranceOfTheGoal) {
   }
 }
 
+TEST(LassoMethod, StructuredGridInAnInteriorBoxAtAHighFloorFindsThePullsThatKeepIt) {
+  // At --min-quality 0.7 every lasso in an interior box projects below its floor (a plain corner
+  // leaves 0.707 at best, and the projection's relaxation less): every candidate is uncertain, and
+  // most real pulls are refused. The repair rounds try the neighbours of each refused pull until
+  // some keep the floor, and the box's bounding lasso is offered straightened (the adaptive chord
+  // method, where the part runs dry). Both boxes removed nothing before.
+  const std::string in = meshed("channel.geo");
+  const MshDocument before = read_document(in);
+  for (const char* box : {"box:1,0.1,5,0.9", "box:2,0.2,4,0.8"}) {
+    SCOPED_TRACE(box);
+    const std::string dir = scratch_dir("high-floor");
+    const RunResult r = run_cli({"coarsen", in, "-o", dir + "/out.msh", "--region", box, "--ratio", "0.5", "--min-quality", "0.7",
+                                 "--report", dir + "/r.json", "-q"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json rep = read_json(dir + "/r.json");
+    const long goal = rep["goal"].get<long>(), removed = rep["removed"].get<long>(), tol = rep["tolerance"].get<long>();
+    EXPECT_TRUE(rep["reached"].get<bool>()) << removed << " removed for a goal of " << goal << " +- " << tol;
+    EXPECT_LE(std::abs(removed - goal), tol);
+    long straightened = 0;
+    for (const auto& p : rep["passes"]) straightened += p["straightened_pulled"].get<long>();
+    EXPECT_GE(straightened, 1);
+    const MshDocument after = read_document(dir + "/out.msh");
+    EXPECT_GE(summarize_quality(after.mesh).min_scaled_jacobian, 0.7 - 1e-9);
+    const InvariantReport inv = check_invariants(before, after, region_tags(before, box));
+    EXPECT_TRUE(inv.ok()) << inv.text();
+  }
+}
+
 TEST(LassoMethod, RelativeFloorCoarsensAShearedGridWhoseQuadsAreAllBelowTheQualityAsked) {
   // A structured grid on a parallelogram sheared to 11 degrees: every quad at scaled Jacobian
   // sin(11 deg) = 0.191, below the default --min-quality 0.3. The region is a band of rows across

@@ -415,6 +415,8 @@ int thread_count(const CoarsenOptions& opt) { return opt.threads > 0 ? opt.threa
 // Quads a pass made or changed that are worse than this get their nodes smoothed again at the
 // end of the pass (run_pass: polish).
 constexpr double kPolishBelow = 0.5;
+// Repair rounds of a pass at most (each tries the neighbours of the pulls the last one refused).
+constexpr int kRepairRounds = 3;
 
 // A lasso of the pass, with what its projection says its pull gives.
 struct PassLasso {
@@ -426,6 +428,11 @@ struct PassLasso {
   std::size_t plain_removed = 0, ops_removed = 0;
   double ops_quality = 0;
   double floor = 0;          // relative floor: the lower of --min-quality and its footprint's worst
+  // The adaptive chord method's plan (a dry part's bounding lasso with an operation at every
+  // corner, so that it becomes one chord), offered where lassos run dry.
+  bool straight_ok = false;
+  std::size_t straight_removed = 0;
+  double straight_quality = 0;
 };
 
 // The quads and nodes the journal records since `mark` changed (by index): what a pass has
@@ -433,9 +440,19 @@ struct PassLasso {
 struct Touched {
   StampSet quads, nodes;
 };
+
+// A conflict graph's neighbour lists in one array: candidate k's at next[start[k] .. start[k + 1]).
+struct Adjacency {
+  std::vector<std::uint32_t> start;
+  std::vector<int> next;
+  template <class F>
+  void each(std::size_t k, F&& f) const {
+    for (std::uint32_t e = start[k]; e < start[k + 1]; ++e) f(next[e]);
+  }
+};
+// Adds what the records from `mark` on touched (a caller that has read up to `mark` before reads
+// only what came after).
 void touched_since(const Journal& j, std::size_t mark, Touched& t) {
-  t.quads.clear();
-  t.nodes.clear();
   const auto& recs = j.records();
   for (std::size_t r = mark; r < recs.size(); ++r) {
     const EditRecord& rec = recs[r];
@@ -479,8 +496,9 @@ struct PullTally {
   std::vector<std::size_t> room;
   std::size_t edge_swaps = 0, face_opens = 0, templates = 0;
   //! Adds what a repair round pulled (its refusals are not the pass's: those lassos were not
-  //! chosen by the selection).
+  //! chosen by the selection); `o` started from this room, and its room is what is left.
   void add_pulled(const PullTally& o) {
+    room = o.room;
     pulled += o.pulled;
     removed += o.removed;
     projected += o.projected;
@@ -745,10 +763,21 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         }
     parallel_for(list.size(), threads, [&](std::size_t i) { quality[list[i].idx()] = scaled_jacobian(m, list[i]); });
   }
+  // A stitch that keeps its floor as it stands is certain whatever the relaxed estimate says (the
+  // smoothing after the pull never lowers the worst quality around a node): it is ranked at its
+  // floor. On the structured channel a column next to one pulled before projected 0.60 relaxed
+  // against 1.0 as stitched, and was never chosen.
+  auto project = [&](PassLasso& pl) {
+    ProjectionOptions pjo = po.projection;
+    pjo.check_stitch_below = pl.floor - kFloorSlack;
+    pl.plain = project_pull(m, pl.lasso.quads, pl.lasso.joins(m), geometry, pjo);
+    if (pl.plain.min_quality < pl.floor - kFloorSlack && pl.plain.valence_repairs == 0 && pl.plain.min_quality_as_stitched >= pl.floor)
+      pl.plain.min_quality = pl.floor;
+  };
   parallel_for(lassos.size(), threads, [&](std::size_t i) {
     PassLasso& pl = lassos[i];
     pl.floor = footprint_floor(m, pl.lasso.quads, asked, &quality);
-    pl.plain = project_pull(m, pl.lasso.quads, pl.lasso.joins(m), geometry, po.projection);
+    project(pl);
     const Projection& pj = pl.plain;
     pl.plain_removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
     // The projection errs on the safe side (its relaxation is cruder than the smoothing, and it
@@ -756,7 +785,6 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     // the floor is still offered, as uncertain, and the real pull decides.
     pl.plain_ok = !adaptive && pj.legal && pl.plain_removed > 0;
   });
-  std::vector<double>().swap(quality);  // not needed past the floors; the pulls' peak comes later
   // (planned in patches, in parallel: a plan tries its operations for real, on its own copy)
   // A plan tries operations at each corner that projects short, re-projecting the lasso each
   // time: its cost grows as the square of the lasso's length, and long lassos are the ones it
@@ -799,6 +827,95 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     pl.ops_quality = plan.quality;
     pl.ops_ok = plan.removed > 0;
   });
+  // Where the lassos run dry: a part whose lassos projected to keep their floors (plain or with
+  // operations) remove less than its goal less its tolerance even all together gets its single
+  // chords as well (chords with both ends on the domain boundary, or closed, wholly inside it:
+  // section 3's chord collapse, a lasso without corners), offered to the same selection. Only
+  // there: a chord coarsens one way only, and where lassos suffice they make the better mesh.
+  // The chords offered where lassos run dry: lasso first_chord + i of the pass is chord_lassos[i].
+  const std::size_t first_chord = lassos.size();
+  std::vector<PassLasso> chord_lassos;
+  if (!adaptive) {
+    std::vector<double> supply(parts.size(), 0.0);
+    for (const PassLasso& pl : lassos) {
+      double best = 0;
+      if (pl.plain_ok && pl.plain.min_quality >= pl.floor - kFloorSlack) best = static_cast<double>(pl.plain_removed);
+      if (pl.ops_ok && pl.ops_quality >= pl.floor - kFloorSlack) best = std::max(best, static_cast<double>(pl.ops_removed));
+      supply[static_cast<std::size_t>(pl.part)] += best;
+    }
+    std::vector<std::size_t> dry;
+    for (std::size_t p = 0; p < parts.size(); ++p)
+      if (parts[p].goal > parts[p].tolerance && supply[p] < static_cast<double>(parts[p].goal - parts[p].tolerance)) dry.push_back(p);
+    std::vector<std::vector<Lasso>> chords(dry.size());
+    parallel_for(dry.size(), threads, [&](std::size_t k) {
+      const std::size_t p = dry[k];
+      chords[k] = region_chords(m, QuadSet{&parts[p].quads, &label, static_cast<std::int32_t>(p + 1)});
+    });
+    // A chord that is already one of the part's lassos (a straight border layer) is not offered
+    // twice. The chords go into a vector of their own: appending them to the pass's lassos would
+    // move every lasso (a frontal plate's pass holds tens of thousands).
+    auto key = [](const Lasso& l) {
+      std::vector<std::uint32_t> k;
+      k.reserve(l.quads.size());
+      for (Quad q : l.quads) k.push_back(q.idx());
+      std::sort(k.begin(), k.end());
+      return k;
+    };
+    std::vector<int> dry_index(parts.size(), -1);
+    for (std::size_t k = 0; k < dry.size(); ++k)
+      if (!chords[k].empty()) dry_index[dry[k]] = static_cast<int>(k);
+    std::vector<std::set<std::vector<std::uint32_t>>> known(dry.size());
+    for (const PassLasso& pl : lassos)
+      if (dry_index[static_cast<std::size_t>(pl.part)] >= 0)
+        known[static_cast<std::size_t>(dry_index[static_cast<std::size_t>(pl.part)])].insert(key(pl.lasso));
+    for (std::size_t k = 0; k < dry.size(); ++k)
+      for (Lasso& l : chords[k]) {
+        if (known[k].count(key(l))) continue;
+        PassLasso pl;
+        pl.lasso = std::move(l);
+        pl.part = static_cast<int>(dry[k]);
+        chord_lassos.push_back(std::move(pl));
+      }
+    pr.chords += chord_lassos.size();
+    pr.candidates += chord_lassos.size();
+    parallel_for(chord_lassos.size(), threads, [&](std::size_t i) {
+      PassLasso& pl = chord_lassos[i];
+      pl.floor = footprint_floor(m, pl.lasso.quads, asked, &quality);
+      project(pl);
+      const Projection& pj = pl.plain;
+      pl.plain_removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
+      pl.plain_ok = pj.legal && pl.plain_removed > 0;
+    });
+    // And the adaptive chord method (section 3): each dry part's bounding lassos (its outer
+    // concentric layer) planned with the operation that straightens every corner, offered when
+    // no corner is left. Its plan costs the square of the lasso's length, like any plan: lassos
+    // longer than the pass's planning budget allows are not planned.
+    std::vector<std::uint8_t> is_dry(parts.size(), 0);
+    for (std::size_t p : dry) is_dry[p] = 1;
+    std::vector<std::size_t> to_straighten;
+    const double straight_budget = std::max(opt.plan_budget_min, opt.plan_budget * static_cast<double>(region_quads));
+    for (std::size_t i = 0; i < first_chord; ++i) {
+      const PassLasso& pl = lassos[i];
+      const double len = static_cast<double>(pl.lasso.size());
+      if (is_dry[static_cast<std::size_t>(pl.part)] && pl.lasso.origin == "concentric 0" && len * len <= straight_budget)
+        to_straighten.push_back(i);
+    }
+    parallel_for(to_straighten.size(), threads, [&](std::size_t k) {
+      PassLasso& pl = lassos[to_straighten[k]];
+      PlanOptions lpo = po;
+      lpo.min_quality = pl.floor;
+      lpo.ops.straighten = true;
+      const PatchPlan plan = plan_in_patch(j, pl.lasso, 3, geometry, lpo);
+      if (!plan.legal || plan.corners_left > 0 || plan.removed == 0) return;
+      pl.straight_ok = true;
+      pl.straight_removed = plan.removed;
+      pl.straight_quality = plan.quality;
+    });
+    for (std::size_t i : to_straighten) pr.straightened += lassos[i].straight_ok;
+  }
+  std::vector<double>().swap(quality);  // not needed past the floors; the pulls' peak comes later
+  const std::size_t n_lassos = first_chord + chord_lassos.size();
+  auto lasso_at = [&](std::size_t i) -> const PassLasso& { return i < first_chord ? lassos[i] : chord_lassos[i - first_chord]; };
   // The candidates of the selection: each lasso plain and with operations where they are offered,
   // and each lattice of small rings as a whole (pulled together, the corner quads its rings share
   // are removed once).
@@ -806,22 +923,24 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   std::vector<int> cand_part;
   std::map<std::pair<int, int>, std::vector<int>> families;  // (part, family) -> lassos
   std::size_t n_cands = 0;
-  for (const PassLasso& pl : lassos) {
-    n_cands += (pl.plain_ok ? 1 : 0) + (pl.ops_ok ? 1 : 0);
+  for (std::size_t i = 0; i < n_lassos; ++i) {
+    const PassLasso& pl = lasso_at(i);
+    n_cands += (pl.plain_ok ? 1 : 0) + (pl.ops_ok ? 1 : 0) + (pl.straight_ok ? 1 : 0);
     if (pl.lasso.family >= 0 && pl.plain_ok) ++n_cands;  // at most one lattice per two rings
   }
   cands.reserve(n_cands);  // exactly what it holds or a little more: no doubling
   cand_part.reserve(n_cands);
-  for (std::size_t i = 0; i < lassos.size(); ++i) {
-    const PassLasso& pl = lassos[i];
-    for (int with_ops = 0; with_ops < 2; ++with_ops) {
-      if (with_ops ? !pl.ops_ok : !pl.plain_ok) continue;
+  for (std::size_t i = 0; i < n_lassos; ++i) {
+    const PassLasso& pl = lasso_at(i);
+    // with_ops: 0 plain, 1 with corner operations, 2 straightened into a chord (PatchPull).
+    for (int with_ops = 0; with_ops < 3; ++with_ops) {
+      if (with_ops == 0 ? !pl.plain_ok : with_ops == 1 ? !pl.ops_ok : !pl.straight_ok) continue;
       Candidate c;
       c.lassos = {static_cast<int>(i)};
       c.ops = {static_cast<std::uint8_t>(with_ops)};
       c.has_ops = with_ops != 0;
-      c.removed = with_ops ? pl.ops_removed : pl.plain_removed;
-      c.quality = with_ops ? pl.ops_quality : pl.plain.min_quality;
+      c.removed = with_ops == 0 ? pl.plain_removed : with_ops == 1 ? pl.ops_removed : pl.straight_removed;
+      c.quality = with_ops == 0 ? pl.plain.min_quality : with_ops == 1 ? pl.ops_quality : pl.straight_quality;
       c.floor = pl.floor;
       c.min_quality = rank(c.quality, c.floor);
       cands.push_back(std::move(c));
@@ -841,7 +960,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     std::vector<Quad> quads;
     std::vector<std::pair<Node, Node>> joins;
     for (int i : fams[f]) {
-      const Lasso& l = lassos[static_cast<std::size_t>(i)].lasso;
+      const Lasso& l = lasso_at(static_cast<std::size_t>(i)).lasso;
       quads.insert(quads.end(), l.quads.begin(), l.quads.end());
       const auto js = l.joins(m);
       joins.insert(joins.end(), js.begin(), js.end());
@@ -852,7 +971,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     const Projection& pj = fam_proj[f];
     const std::size_t removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
     double fam_floor = asked;
-    for (int i : fams[f]) fam_floor = std::min(fam_floor, lassos[static_cast<std::size_t>(i)].floor);
+    for (int i : fams[f]) fam_floor = std::min(fam_floor, lasso_at(static_cast<std::size_t>(i)).floor);
     if (!pj.legal || removed == 0 || pj.min_quality < fam_floor - kFloorSlack) continue;  // a whole lattice is no gamble
     Candidate c;
     c.lassos = fams[f];
@@ -865,7 +984,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     cand_part.push_back(fam_part[f]);
   }
   parallel_for(cands.size(), threads, [&](std::size_t i) {
-    for (int l : cands[i].lassos) add_shape(m, cands[i], to_rungs(m, lassos[static_cast<std::size_t>(l)].lasso));
+    for (int l : cands[i].lassos) add_shape(m, cands[i], to_rungs(m, lasso_at(static_cast<std::size_t>(l)).lasso));
     seal_shape(cands[i]);
   });
   pr.feasible += cands.size();
@@ -986,7 +1105,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       c.projected_removed += cd.removed;
       c.projected_quality = c.candidates.size() == 1 ? cd.quality : std::min(c.projected_quality, cd.quality);
       for (std::size_t i = 0; i < cd.lassos.size(); ++i) {
-        const Lasso& l = lassos[static_cast<std::size_t>(cd.lassos[i])].lasso;
+        const Lasso& l = lasso_at(static_cast<std::size_t>(cd.lassos[i])).lasso;
         c.pull.lassos.push_back(&l);
         c.pull.plan_ops.push_back(cd.ops[i]);
         c.seeds.insert(c.seeds.end(), l.quads.begin(), l.quads.end());
@@ -1008,38 +1127,72 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   PullTally tally;
   for (const Part& part : parts) tally.room.push_back(part.goal + part.tolerance);
   pull_clusters(ctx, clusters, movable, pr, tally);
+  // How often the fall-backs are taken: chords and straightened lassos among the accepted pulls.
+  auto count_fallbacks = [&](const std::vector<Cluster>& done) {
+    for (const Cluster& c : done)
+      if (c.accepted)
+        for (int i : c.candidates) {
+          const Candidate& k = cands[static_cast<std::size_t>(i)];
+          if (k.ops[0] == 2) ++pr.straightened_pulled;
+          else if (static_cast<std::size_t>(k.lassos[0]) >= first_chord) ++pr.chords_pulled;
+        }
+  };
+  count_fallbacks(clusters);
 
   // Repair: where a chosen pull was refused, the candidates it kept out (its neighbours in the
   // conflict graph) get their chance, if nothing pulled conflicts with them and the pass has not
   // changed their quads: best ranked first, as the selection ranks them (an uncertain neighbour
   // projected far below its floor takes a place only where no better one wants it), ties in
-  // candidate order.
-  std::vector<std::uint8_t> refused(cands.size(), 0), accepted(cands.size(), 0);
+  // candidate order. A chosen candidate projected to keep its floor, refused only with the
+  // cluster it was pulled in (one stitch with lassos that fell short), gets its chance again
+  // without them. Up to kRepairRounds rounds: where a repair pull is refused too, the neighbours
+  // it kept out get theirs in the next (uncertain candidates rank alike, and the one whose real
+  // pull keeps the floor is often the third of its neighbourhood tried).
+  std::vector<std::uint8_t> refused(cands.size(), 0), accepted(cands.size(), 0), in_group(cands.size(), 0);
+  std::vector<std::uint8_t> tried = is_chosen;
   bool any_refused = false;
   for (const Cluster& c : clusters)
     for (int i : c.candidates) {
       (c.accepted ? accepted : refused)[static_cast<std::size_t>(i)] = 1;
+      in_group[static_cast<std::size_t>(i)] = c.candidates.size() > 1;
       any_refused |= !c.accepted;
     }
-  if (any_refused) {
-    Touched touched;
-    touched_since(j, pass_mark, touched);
+  // Each part's conflict graph as neighbour lists, made once for the rounds.
+  std::vector<Adjacency> part_adj(parts.size());
+  for (std::size_t p = 0; p < parts.size() && any_refused; ++p) {
+    Adjacency& a = part_adj[p];
+    a.start.assign(of_part[p].size() + 1, 0);
+    for (auto [x, y] : part_conflicts[p])
+      if (x != y) {
+        ++a.start[static_cast<std::size_t>(x) + 1];
+        ++a.start[static_cast<std::size_t>(y) + 1];
+      }
+    for (std::size_t k = 1; k < a.start.size(); ++k) a.start[k] += a.start[k - 1];
+    a.next.resize(a.start.back());
+    std::vector<std::uint32_t> fill(a.start.begin(), a.start.end() - 1);
+    for (auto [x, y] : part_conflicts[p])
+      if (x != y) {
+        a.next[fill[static_cast<std::size_t>(x)]++] = y;
+        a.next[fill[static_cast<std::size_t>(y)]++] = x;
+      }
+  }
+  Touched touched;
+  std::size_t scanned = pass_mark;
+  for (int round = 0; round < kRepairRounds && any_refused; ++round) {
+    touched_since(j, scanned, touched);
+    scanned = j.records().size();
     std::vector<int> picked;
+    std::size_t retried = 0;
     for (std::size_t p = 0; p < parts.size(); ++p) {
       if (of_part[p].empty()) continue;
       const std::vector<int>& ids = of_part[p];
-      std::vector<std::vector<int>> adj(ids.size());
-      for (auto [a, b] : part_conflicts[p]) {
-        if (a == b) continue;
-        adj[static_cast<std::size_t>(a)].push_back(b);
-        adj[static_cast<std::size_t>(b)].push_back(a);
-      }
+      const Adjacency& adj = part_adj[p];
       // What the part may still lose: goal + tolerance less what its pulls really removed.
       std::size_t room = tally.room[p];
       std::vector<std::uint8_t> blocked(ids.size(), 0);
       for (std::size_t k = 0; k < ids.size(); ++k)
         if (accepted[static_cast<std::size_t>(ids[k])])
-          for (int b : adj[k]) blocked[static_cast<std::size_t>(b)] = 1;
+          adj.each(k, [&](int b) { blocked[static_cast<std::size_t>(b)] = 1; });
       std::vector<std::size_t> order(ids.size());
       for (std::size_t k = 0; k < ids.size(); ++k) order[k] = k;
       std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -1048,30 +1201,41 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       for (const std::size_t k : order) {
         const int g = ids[k];
         const Candidate& c = cands[static_cast<std::size_t>(g)];
-        if (is_chosen[static_cast<std::size_t>(g)] || blocked[k]) continue;
+        const bool again = round == 0 && is_chosen[static_cast<std::size_t>(g)] && refused[static_cast<std::size_t>(g)] &&
+                           in_group[static_cast<std::size_t>(g)] && c.quality >= c.floor - kFloorSlack;
+        if ((tried[static_cast<std::size_t>(g)] && !again) || blocked[k]) continue;
         if (c.removed > room) continue;
-        bool next_to_refused = false;
-        for (int b : adj[k]) next_to_refused |= refused[static_cast<std::size_t>(ids[static_cast<std::size_t>(b)])] != 0;
+        bool next_to_refused = again;
+        adj.each(k, [&](int b) { next_to_refused |= refused[static_cast<std::size_t>(ids[static_cast<std::size_t>(b)])] != 0; });
         if (!next_to_refused) continue;
         bool fresh = true;
         for (std::uint32_t q : c.quads) fresh = fresh && !touched.quads.contains(q);
         for (std::uint32_t v : c.nodes) fresh = fresh && !touched.nodes.contains(v) && !m.is_deleted(Node(v));
         if (!fresh) continue;
         picked.push_back(g);
+        retried += again;
         room -= c.removed;
-        for (int b : adj[k]) blocked[static_cast<std::size_t>(b)] = 1;
+        adj.each(k, [&](int b) { blocked[static_cast<std::size_t>(b)] = 1; });
       }
     }
+    if (picked.empty()) break;
     std::sort(picked.begin(), picked.end());
-    if (!picked.empty()) {
-      std::vector<Cluster> again = make_clusters(picked);
-      PullTally second;
-      second.room = tally.room;
-      pull_clusters(ctx, again, movable, pr, second);
-      pr.repaired += second.pulled;
-      tally.add_pulled(second);
-      pr.chosen += picked.size();
-    }
+    for (int g : picked) tried[static_cast<std::size_t>(g)] = 1;
+    std::vector<Cluster> again = make_clusters(picked);
+    PullTally second;
+    second.room = tally.room;
+    pull_clusters(ctx, again, movable, pr, second);
+    count_fallbacks(again);
+    pr.repaired += second.pulled;
+    tally.add_pulled(second);
+    pr.chosen += picked.size() - retried;
+    any_refused = false;
+    for (const Cluster& c : again)
+      for (int i : c.candidates) {
+        (c.accepted ? accepted : refused)[static_cast<std::size_t>(i)] = 1;
+        if (c.accepted) refused[static_cast<std::size_t>(i)] = 0;
+        any_refused |= !c.accepted;
+      }
   }
   pr.seconds_pull += since(t);
 

@@ -93,6 +93,13 @@ struct PassReport {
   //! Lassos short of their floor whose corner operations were planned, and those left unplanned
   //! (offered plain only) because the pass's planning budget was spent on shorter ones.
   std::size_t planned = 0, plans_skipped = 0;
+  //! Single chords offered where a part's lassos ran dry (counted in `candidates` too).
+  std::size_t chords = 0;
+  //! Bounding lassos of such parts that the adaptive chord method could straighten into a chord
+  //! (offered to the same selection).
+  std::size_t straightened = 0;
+  //! Of those, the ones pulled (in accepted pulls).
+  std::size_t chords_pulled = 0, straightened_pulled = 0;
   //! How the projection compared with the real pulls: quads the pulled lassos were projected to
   //! remove (to compare with `removed`), and pulls that left a quality more than 0.05 below their
   //! projected one (`refused` counts those that fell below the floor).

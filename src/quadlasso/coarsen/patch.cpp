@@ -344,9 +344,10 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
           // for the selection: coarsen.cpp).
           PlanOptions plan = opt.plan;
           plan.min_quality = footprint_floor(lm, l.quads, pull.floor);
+          if (pull.plan_ops[which[i]] == 2) plan.ops.straighten = true;
           plans[i] = plan_lasso(lj, l, opt.geometry, plan);
           if (!plans[i].projection.legal) return false;
-          if (opt.plan.ops.straighten && plans[i].corners_left > 0) return false;
+          if (plan.ops.straighten && plans[i].corners_left > 0) return false;
         } else {
           plans[i].lasso = to_rungs(lm, l);
         }

@@ -26,7 +26,10 @@ namespace quadlasso {
 //! operations (made in the patch, just before the pull).
 struct PatchPull {
   std::vector<const Lasso*> lassos;
-  std::vector<std::uint8_t> plan_ops;  //!< per lasso: choose corner operations first
+  //! Per lasso: 0 the plain stitch, 1 corner operations chosen first where the stitch falls
+  //! short, 2 an operation at every corner that straightens it into a chord (the adaptive chord
+  //! method), refused when a corner is left.
+  std::vector<std::uint8_t> plan_ops;
   //! The quality asked (`--min-quality`). The pull must leave at least the lower of this and the
   //! worst scaled Jacobian its footprint (the quads it changes or whose corners it moves) had
   //! before it: its *relative floor* (see relative_floor).

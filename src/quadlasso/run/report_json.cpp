@@ -34,6 +34,10 @@ nlohmann::json coarsen_report_json(const CoarsenReport& r) {
     pj["held_back"] = p.held_back;
     pj["planned"] = p.planned;
     pj["plans_skipped"] = p.plans_skipped;
+    pj["chords"] = p.chords;
+    pj["straightened"] = p.straightened;
+    pj["chords_pulled"] = p.chords_pulled;
+    pj["straightened_pulled"] = p.straightened_pulled;
     pj["projection"] = {{"removed", p.projected_removed}, {"quality_overestimated", p.quality_overestimated}};
     pj["removed"] = p.removed;
     pj["operations"] = {{"edge_swap", p.edge_swaps}, {"face_open", p.face_opens}, {"template", p.templates}};
