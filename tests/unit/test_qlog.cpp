@@ -449,3 +449,29 @@ TEST(QLog, AFrameListingAnEntityTwiceIsRefused) {
     EXPECT_NE(std::string(e.what()).find("entity of dimension 1 with tag 2 is listed twice"), std::string::npos) << e.what();
   }
 }
+
+// So would one that lists an element block twice: the restore wrote its elements twice, every tag
+// in it used twice (found by fuzz_qlog on a log of a run that changed nothing).
+TEST(QLog, AFrameListingAnElementBlockTwiceIsRefused) {
+  auto g = test::make_grid(2, 2);
+  MshDocument d0;
+  d0.mesh = std::move(g.mesh);
+  MshDocument doc = reread(format_document(d0));
+  Journal j(doc.mesh);
+  const LogRecorder rec(doc, j);
+  std::string text = format_log(rec.finish(doc, j, {}, format_document(doc), 4));
+  const std::size_t at = text.find("\nblock ");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t end = text.find('\n', at + 1);
+  const std::string line = text.substr(at + 1, end - at - 1);
+  text.insert(end, text.substr(at, end - at));  // the line again, right after it
+  text = text.substr(0, text.rfind("sha256 "));
+  text += "sha256 " + sha256_hex(text) + "\n";
+  try {
+    parse_log(text, "x.qlog");
+    ADD_FAILURE() << "accepted a frame with an element block listed twice: " << line;
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("is listed twice"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("element block"), std::string::npos) << e.what();
+  }
+}

@@ -1281,6 +1281,7 @@ QLog parse_log(std::string_view text, const std::string& name) {
       p.fail(fmt::format("unsupported mesh format {}.{}", f.header.version_major, f.header.version_minor));
   }
   std::set<std::pair<int, int>> entity_keys;
+  std::set<std::array<int, 3>> block_keys;
   while (true) {
     const auto& t = p.next();
     if (t[0] == "end-frame") {
@@ -1312,7 +1313,12 @@ QLog parse_log(std::string_view text, const std::string& name) {
       (void)p.name(t[1]);
     } else if (t[0] == "block") {
       p.expect(t, "block", 4);
-      f.block_order.push_back({p.integer<int>(t[1], 0, 3), p.integer<int>(t[2]), p.integer<int>(t[3])});
+      const std::array<int, 3> key{p.integer<int>(t[1], 0, 3), p.integer<int>(t[2]), p.integer<int>(t[3])};
+      // A file holds one element block per entity and element type: listed twice, it would be
+      // written twice, every element tag in it used twice.
+      if (!block_keys.insert(key).second)
+        p.fail(fmt::format("the element block of dimension {}, entity {}, type {} is listed twice", key[0], key[1], key[2]));
+      f.block_order.push_back(key);
     } else if (t[0] == "parametric") {
       p.expect(t, "parametric", 3);
       f.parametric_entities.insert({p.integer<int>(t[1], 0, 3), p.integer<int>(t[2])});
@@ -1527,8 +1533,12 @@ RestoreResult restore_text(const MshDocument& doc, const QLog& log, std::optiona
     r.version = version != 0 ? version : log.frame.header.version_major == 2 ? 2 : 4;
     MshDocument same = document_of(log.frame, TagState(doc.mesh).build(log_name));
     carry_pass_through(doc, log, {}, same, &r.values_given);
+    // What the log's frame gives must be the mesh it says it restores (the one it undoes).
+    r.fingerprint = fingerprint(same);
+    if (r.fingerprint != log.restores || r.fingerprint != fp)
+      throw LogError(fmt::format("{} does not restore {} exactly: it restores a mesh with fingerprint {}, its frame gives {}",
+                                 log_name, mesh_name, log.restores.substr(0, 16), r.fingerprint.substr(0, 16)));
     r.text = format_msh(to_msh(same, &r.warnings), MshWriteOptions{r.version});
-    r.fingerprint = log.restores;
     r.quads = same.mesh.n_quads();
     return r;
   }
