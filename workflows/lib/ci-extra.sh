@@ -58,10 +58,11 @@ run_sanitize() {
 }
 
 run_fuzz() {
-  local t0
+  local t0 rc=0
   t0=$(date +%s)
-  QUADLASSO_JOBS=$jobs "$root/workflows/lib/fuzz.sh" "${FUZZ_SECONDS:-30}"
+  QUADLASSO_JOBS=$jobs "$root/workflows/lib/fuzz.sh" "${FUZZ_SECONDS:-30}" || rc=$?
   echo "ci-extra: fuzz (build and runs): $(elapsed "$t0")" >&2
+  return "$rc"
 }
 
 ql_ensure_packages clang libclang-rt-14-dev
