@@ -427,21 +427,42 @@ TEST(QLog, FormatOfAFrameRoundTrips) {
   EXPECT_EQ(format_log(back), format_log(log));
 }
 
-// A frame that lists an entity twice would restore a file no reader accepts (found by fuzz_qlog).
-TEST(QLog, AFrameListingAnEntityTwiceIsRefused) {
+namespace {
+
+// A 2 x 2 grid as read from a file, and the log of a run that changed nothing on it.
+MshDocument small_grid() {
   auto g = test::make_grid(2, 2);
   MshDocument d0;
   d0.mesh = std::move(g.mesh);
-  MshDocument doc = reread(format_document(d0));
+  return reread(format_document(d0));
+}
+std::string no_op_log(MshDocument& doc) {
   Journal j(doc.mesh);
   const LogRecorder rec(doc, j);
-  std::string text = format_log(rec.finish(doc, j, {}, format_document(doc), 4));
-  const std::size_t at = text.find("\nentity 1 2 ");
-  ASSERT_NE(at, std::string::npos);
+  return format_log(rec.finish(doc, j, {}, format_document(doc), 4));
+}
+std::string resealed(std::string text) {
+  text = text.substr(0, text.rfind("sha256 "));
+  return text + "sha256 " + sha256_hex(text) + "\n";
+}
+
+// That log with its first line that starts with `line_start` written twice, its checksum made right.
+std::string log_with_a_frame_line_twice(const std::string& line_start) {
+  MshDocument doc = small_grid();
+  std::string text = no_op_log(doc);
+  const std::size_t at = text.find("\n" + line_start);
+  if (at == std::string::npos) return "";
   const std::size_t end = text.find('\n', at + 1);
   text.insert(end, text.substr(at, end - at));  // the line again, right after it
-  text = text.substr(0, text.rfind("sha256 "));
-  text += "sha256 " + sha256_hex(text) + "\n";
+  return resealed(text);
+}
+
+}  // namespace
+
+// A frame that lists an entity twice would restore a file no reader accepts (found by fuzz_qlog).
+TEST(QLog, AFrameListingAnEntityTwiceIsRefused) {
+  const std::string text = log_with_a_frame_line_twice("entity 1 2 ");
+  ASSERT_FALSE(text.empty());
   try {
     parse_log(text, "x.qlog");
     ADD_FAILURE() << "accepted a frame with an entity listed twice";
@@ -453,25 +474,34 @@ TEST(QLog, AFrameListingAnEntityTwiceIsRefused) {
 // So would one that lists an element block twice: the restore wrote its elements twice, every tag
 // in it used twice (found by fuzz_qlog on a log of a run that changed nothing).
 TEST(QLog, AFrameListingAnElementBlockTwiceIsRefused) {
-  auto g = test::make_grid(2, 2);
-  MshDocument d0;
-  d0.mesh = std::move(g.mesh);
-  MshDocument doc = reread(format_document(d0));
-  Journal j(doc.mesh);
-  const LogRecorder rec(doc, j);
-  std::string text = format_log(rec.finish(doc, j, {}, format_document(doc), 4));
-  const std::size_t at = text.find("\nblock ");
-  ASSERT_NE(at, std::string::npos);
-  const std::size_t end = text.find('\n', at + 1);
-  const std::string line = text.substr(at + 1, end - at - 1);
-  text.insert(end, text.substr(at, end - at));  // the line again, right after it
-  text = text.substr(0, text.rfind("sha256 "));
-  text += "sha256 " + sha256_hex(text) + "\n";
+  const std::string text = log_with_a_frame_line_twice("block ");
+  ASSERT_FALSE(text.empty());
   try {
     parse_log(text, "x.qlog");
-    ADD_FAILURE() << "accepted a frame with an element block listed twice: " << line;
+    ADD_FAILURE() << "accepted a frame with an element block listed twice";
   } catch (const LogError& e) {
     EXPECT_NE(std::string(e.what()).find("is listed twice"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("element block"), std::string::npos) << e.what();
+  }
+}
+
+// A log of a run that changed nothing gives back the mesh it undoes only if that is the mesh it
+// says it restores (the restore used to hand back its `restores` fingerprint unchecked).
+TEST(QLog, ALogOfARunThatChangedNothingMustRestoreTheMeshOfItsFingerprints) {
+  MshDocument doc = small_grid();
+  const std::string text = no_op_log(doc);
+  const RestoreResult same = restore_text(doc, parse_log(text, "x.qlog"), std::nullopt, 0, "c.msh", "x.qlog");
+  EXPECT_EQ(same.text, format_document(doc));
+  const std::size_t at = text.find("\nrestores ");
+  ASSERT_NE(at, std::string::npos);
+  std::string other = text;
+  char& digit = other[at + 10];
+  digit = digit == '0' ? '1' : '0';
+  const QLog log = parse_log(resealed(other), "x.qlog");
+  try {
+    restore_text(doc, log, std::nullopt, 0, "c.msh", "x.qlog");
+    ADD_FAILURE() << "restored a mesh other than the one the log says it restores";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not restore c.msh exactly"), std::string::npos) << e.what();
   }
 }

@@ -17,6 +17,7 @@
 #include "quadlasso/coarsen/patch.h"
 #include "quadlasso/coarsen/projection.h"
 #include "quadlasso/coarsen/pull.h"
+#include "quadlasso/core/adjacency.h"
 #include "quadlasso/core/parallel.h"
 #include "quadlasso/core/scratch.h"
 #include "quadlasso/core/errors.h"
@@ -441,15 +442,6 @@ struct Touched {
   StampSet quads, nodes;
 };
 
-// A conflict graph's neighbour lists in one array: candidate k's at next[start[k] .. start[k + 1]).
-struct Adjacency {
-  std::vector<std::uint32_t> start;
-  std::vector<int> next;
-  template <class F>
-  void each(std::size_t k, F&& f) const {
-    for (std::uint32_t e = start[k]; e < start[k + 1]; ++e) f(next[e]);
-  }
-};
 // Adds what the records from `mark` on touched (a caller that has read up to `mark` before reads
 // only what came after).
 void touched_since(const Journal& j, std::size_t mark, Touched& t) {
@@ -767,24 +759,22 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   // smoothing after the pull never lowers the worst quality around a node): it is ranked at its
   // floor. On the structured channel a column next to one pulled before projected 0.60 relaxed
   // against 1.0 as stitched, and was never chosen.
+  // Each lasso's floor and projection (the pass's lassos, and the chords offered later).
   auto project = [&](PassLasso& pl) {
+    pl.floor = footprint_floor(m, pl.lasso.quads, asked, &quality);
     ProjectionOptions pjo = po.projection;
     pjo.check_stitch_below = pl.floor - kFloorSlack;
     pl.plain = project_pull(m, pl.lasso.quads, pl.lasso.joins(m), geometry, pjo);
-    if (pl.plain.min_quality < pl.floor - kFloorSlack && pl.plain.valence_repairs == 0 && pl.plain.min_quality_as_stitched >= pl.floor)
-      pl.plain.min_quality = pl.floor;
-  };
-  parallel_for(lassos.size(), threads, [&](std::size_t i) {
-    PassLasso& pl = lassos[i];
-    pl.floor = footprint_floor(m, pl.lasso.quads, asked, &quality);
-    project(pl);
-    const Projection& pj = pl.plain;
+    Projection& pj = pl.plain;
+    if (pj.min_quality < pl.floor - kFloorSlack && pj.valence_repairs == 0 && pj.min_quality_as_stitched >= pl.floor)
+      pj.min_quality = pl.floor;
     pl.plain_removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
     // The projection errs on the safe side (its relaxation is cruder than the smoothing, and it
     // measures a node of valence 6 or more before the repair splits it): a stitch projected below
     // the floor is still offered, as uncertain, and the real pull decides.
     pl.plain_ok = !adaptive && pj.legal && pl.plain_removed > 0;
-  });
+  };
+  parallel_for(lassos.size(), threads, [&](std::size_t i) { project(lassos[i]); });
   // (planned in patches, in parallel: a plan tries its operations for real, on its own copy)
   // A plan tries operations at each corner that projects short, re-projecting the lasso each
   // time: its cost grows as the square of the lasso's length, and long lassos are the ones it
@@ -816,11 +806,17 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   to_plan.resize(kept);
   std::sort(to_plan.begin(), to_plan.end());
   j.build_line_index();
-  parallel_for(to_plan.size(), threads, [&](std::size_t k) {
-    PassLasso& pl = lassos[to_plan[k]];
+  // A lasso's plan of corner operations at its floor (every corner straightened: the adaptive
+  // chord method).
+  auto plan_of = [&](const PassLasso& pl, bool straighten) {
     PlanOptions lpo = po;
     lpo.min_quality = pl.floor;
-    const PatchPlan plan = plan_in_patch(j, pl.lasso, 3, geometry, lpo);
+    lpo.ops.straighten = lpo.ops.straighten || straighten;
+    return plan_in_patch(j, pl.lasso, 3, geometry, lpo);
+  };
+  parallel_for(to_plan.size(), threads, [&](std::size_t k) {
+    PassLasso& pl = lassos[to_plan[k]];
+    const PatchPlan plan = plan_of(pl, false);
     if (!plan.legal || (adaptive && plan.corners_left > 0)) return;
     if (!plan.has_ops && !adaptive) return;  // nothing helps: the plain stitch is all there is
     pl.ops_removed = plan.removed;
@@ -862,12 +858,12 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       return k;
     };
     std::vector<int> dry_index(parts.size(), -1);
-    for (std::size_t k = 0; k < dry.size(); ++k)
-      if (!chords[k].empty()) dry_index[dry[k]] = static_cast<int>(k);
+    for (std::size_t k = 0; k < dry.size(); ++k) dry_index[dry[k]] = static_cast<int>(k);
     std::vector<std::set<std::vector<std::uint32_t>>> known(dry.size());
-    for (const PassLasso& pl : lassos)
-      if (dry_index[static_cast<std::size_t>(pl.part)] >= 0)
-        known[static_cast<std::size_t>(dry_index[static_cast<std::size_t>(pl.part)])].insert(key(pl.lasso));
+    for (const PassLasso& pl : lassos) {
+      const int k = dry_index[static_cast<std::size_t>(pl.part)];
+      if (k >= 0 && !chords[static_cast<std::size_t>(k)].empty()) known[static_cast<std::size_t>(k)].insert(key(pl.lasso));
+    }
     for (std::size_t k = 0; k < dry.size(); ++k)
       for (Lasso& l : chords[k]) {
         if (known[k].count(key(l))) continue;
@@ -878,34 +874,21 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       }
     pr.chords += chord_lassos.size();
     pr.candidates += chord_lassos.size();
-    parallel_for(chord_lassos.size(), threads, [&](std::size_t i) {
-      PassLasso& pl = chord_lassos[i];
-      pl.floor = footprint_floor(m, pl.lasso.quads, asked, &quality);
-      project(pl);
-      const Projection& pj = pl.plain;
-      pl.plain_removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
-      pl.plain_ok = pj.legal && pl.plain_removed > 0;
-    });
+    parallel_for(chord_lassos.size(), threads, [&](std::size_t i) { project(chord_lassos[i]); });
     // And the adaptive chord method (section 3): each dry part's bounding lassos (its outer
     // concentric layer) planned with the operation that straightens every corner, offered when
     // no corner is left. Its plan costs the square of the lasso's length, like any plan: lassos
     // longer than the pass's planning budget allows are not planned.
-    std::vector<std::uint8_t> is_dry(parts.size(), 0);
-    for (std::size_t p : dry) is_dry[p] = 1;
     std::vector<std::size_t> to_straighten;
-    const double straight_budget = std::max(opt.plan_budget_min, opt.plan_budget * static_cast<double>(region_quads));
     for (std::size_t i = 0; i < first_chord; ++i) {
       const PassLasso& pl = lassos[i];
       const double len = static_cast<double>(pl.lasso.size());
-      if (is_dry[static_cast<std::size_t>(pl.part)] && pl.lasso.origin == "concentric 0" && len * len <= straight_budget)
+      if (dry_index[static_cast<std::size_t>(pl.part)] >= 0 && pl.lasso.origin == "concentric 0" && len * len <= budget)
         to_straighten.push_back(i);
     }
     parallel_for(to_straighten.size(), threads, [&](std::size_t k) {
       PassLasso& pl = lassos[to_straighten[k]];
-      PlanOptions lpo = po;
-      lpo.min_quality = pl.floor;
-      lpo.ops.straighten = true;
-      const PatchPlan plan = plan_in_patch(j, pl.lasso, 3, geometry, lpo);
+      const PatchPlan plan = plan_of(pl, true);
       if (!plan.legal || plan.corners_left > 0 || plan.removed == 0) return;
       pl.straight_ok = true;
       pl.straight_removed = plan.removed;
@@ -1159,23 +1142,11 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     }
   // Each part's conflict graph as neighbour lists, made once for the rounds.
   std::vector<Adjacency> part_adj(parts.size());
-  for (std::size_t p = 0; p < parts.size() && any_refused; ++p) {
-    Adjacency& a = part_adj[p];
-    a.start.assign(of_part[p].size() + 1, 0);
-    for (auto [x, y] : part_conflicts[p])
-      if (x != y) {
-        ++a.start[static_cast<std::size_t>(x) + 1];
-        ++a.start[static_cast<std::size_t>(y) + 1];
-      }
-    for (std::size_t k = 1; k < a.start.size(); ++k) a.start[k] += a.start[k - 1];
-    a.next.resize(a.start.back());
-    std::vector<std::uint32_t> fill(a.start.begin(), a.start.end() - 1);
-    for (auto [x, y] : part_conflicts[p])
-      if (x != y) {
-        a.next[fill[static_cast<std::size_t>(x)]++] = y;
-        a.next[fill[static_cast<std::size_t>(y)]++] = x;
-      }
-  }
+  for (std::size_t p = 0; p < parts.size() && any_refused; ++p)
+    part_adj[p].build(of_part[p].size(), [&](const auto& f) {
+      for (auto [a, b] : part_conflicts[p])
+        if (a != b) f(a, b);
+    });
   Touched touched;
   std::size_t scanned = pass_mark;
   for (int round = 0; round < kRepairRounds && any_refused; ++round) {
@@ -1192,7 +1163,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       std::vector<std::uint8_t> blocked(ids.size(), 0);
       for (std::size_t k = 0; k < ids.size(); ++k)
         if (accepted[static_cast<std::size_t>(ids[k])])
-          adj.each(k, [&](int b) { blocked[static_cast<std::size_t>(b)] = 1; });
+          for (int b : adj[k]) blocked[static_cast<std::size_t>(b)] = 1;
       std::vector<std::size_t> order(ids.size());
       for (std::size_t k = 0; k < ids.size(); ++k) order[k] = k;
       std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -1206,7 +1177,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         if ((tried[static_cast<std::size_t>(g)] && !again) || blocked[k]) continue;
         if (c.removed > room) continue;
         bool next_to_refused = again;
-        adj.each(k, [&](int b) { next_to_refused |= refused[static_cast<std::size_t>(ids[static_cast<std::size_t>(b)])] != 0; });
+        for (int b : adj[k]) next_to_refused |= refused[static_cast<std::size_t>(ids[static_cast<std::size_t>(b)])] != 0;
         if (!next_to_refused) continue;
         bool fresh = true;
         for (std::uint32_t q : c.quads) fresh = fresh && !touched.quads.contains(q);
@@ -1215,7 +1186,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         picked.push_back(g);
         retried += again;
         room -= c.removed;
-        adj.each(k, [&](int b) { blocked[static_cast<std::size_t>(b)] = 1; });
+        for (int b : adj[k]) blocked[static_cast<std::size_t>(b)] = 1;
       }
     }
     if (picked.empty()) break;
