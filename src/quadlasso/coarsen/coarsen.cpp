@@ -66,7 +66,7 @@ struct Candidate {
   std::vector<int> lassos;          //!< the pass's lassos it pulls
   std::vector<std::uint8_t> ops;    //!< per lasso: with corner operations
   bool has_ops = false;
-  std::vector<std::pair<std::uint32_t, Edge>> edges;  //!< (quad, edge), sorted
+  std::vector<std::pair<std::uint32_t, Edge>> edges;  //!< (quad, edge), sorted; freed once the conflicts are found
   std::vector<std::uint32_t> quads;                   //!< the quads of `edges`, sorted, once each
   std::vector<std::uint32_t> nodes;                   //!< corners of those quads, sorted, once each
   std::size_t removed = 0;     //!< what its projection says its pull removes
@@ -995,6 +995,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       const double est = static_cast<double>(c->removed) - c->shared;
       sp.candidates.push_back({static_cast<std::size_t>(std::max(1.0, std::round(est))), c->min_quality});
     }
+    // The edges were for the conflicts only: what is left of the pass (clusters, repair rounds)
+    // reads the quads and nodes. About 4 MB of a 148k-quad plate's heap at the pulls' peak.
+    for (Candidate* c : mine) std::vector<std::pair<std::uint32_t, Edge>>().swap(c->edges);
   });
   // Each part's selection is a task, the largest first. A part too large for the others to keep
   // the remaining cores busy beside it (a frontal plate's pass 1 is one large part and a few
