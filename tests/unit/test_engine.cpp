@@ -62,6 +62,31 @@ TEST(StampSet, AgreesWithAStdSetOverManyRandomRounds) {
   }
 }
 
+// Erased and added again many times without a clear, an index is listed once per addition until
+// the list is remade from the membership bits: the set must keep agreeing with a std::set through
+// those remakes, and a clear after them must forget every member.
+TEST(StampSet, AgreesWithAStdSetThroughManyErasesWithoutAClear) {
+  StampSet s;
+  std::set<std::uint32_t> ref;
+  std::mt19937 rng(11);
+  for (int k = 0; k < 20000; ++k) {
+    const std::uint32_t i = rng() % 100;
+    if (rng() % 2 == 0) {
+      ref.erase(i);
+      s.erase(i);
+    } else {
+      ASSERT_EQ(s.insert(i), ref.insert(i).second) << k;
+    }
+    if (k % 997 == 0) {
+      for (std::uint32_t j = 0; j < 100; ++j) ASSERT_EQ(s.contains(j), ref.count(j) == 1) << k << " " << j;
+    }
+  }
+  s.clear();
+  for (std::uint32_t j = 0; j < 200; ++j) EXPECT_FALSE(s.contains(j)) << j;
+  EXPECT_TRUE(s.insert(42));
+  EXPECT_TRUE(s.contains(42));
+}
+
 TEST(StampMap, GetMakesTheInitialValueOnceAndClearForgetsIt) {
   StampMap<int> m;
   bool fresh = false;

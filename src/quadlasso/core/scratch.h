@@ -1,12 +1,16 @@
 #pragma once
 //! \file scratch.h
-//! Sets and maps over dense indices (node, quad, half-edge indices) that are emptied in O(1).
+//! Sets and maps over dense indices (node, quad, half-edge indices) that are emptied in time
+//! proportional to what was put in them since they were last emptied.
 //!
-//! Each entry carries the epoch in which it was set; `clear()` starts a new epoch, which forgets
-//! every entry at once. The arrays grow to the largest index seen and are kept, so a hot path that
-//! runs many small batches (a journal transaction, a re-link, a projection) allocates nothing in
-//! the steady state and never pays for the size of the whole mesh. One object per thread: they are
-//! not synchronised.
+//! Membership is one bit per index, and the members since the last `clear()` are listed, so
+//! that `clear()` forgets exactly those. The arrays grow to the largest index seen and are kept,
+//! so a hot path that runs many small batches (a journal transaction, a re-link, a projection)
+//! allocates nothing in the steady state and never pays for the size of the whole mesh. A set
+//! costs an eighth of a byte per index of the mesh (a map adds its value per index), which
+//! matters because every thread keeps its own (they are not synchronised) at a few dozen places:
+//! with a 32-bit stamp per index instead, they held about a sixth of the heap at a frontal
+//! plate's peak.
 
 #include <algorithm>
 #include <cstddef>
@@ -27,67 +31,68 @@ void grow(V& v, std::size_t i) {
   v.resize(n);
 }
 
+//! Membership bits over dense indices and the list of indices added since the last clear.
 class StampSet {
  public:
-  //! Forgets every member.
+  //! Forgets every member: as many steps as members were added since the last clear.
   void clear() {
-    if (++epoch_ == 0) {  // wrapped: old stamps could alias the new epoch
-      std::fill(stamp_.begin(), stamp_.end(), 0u);
-      epoch_ = 1;
-    }
+    for (const std::uint32_t i : added_) bits_[i >> 6] &= ~bit(i);
+    added_.clear();
+  }
+  bool contains(std::uint32_t i) const {
+    const std::size_t w = i >> 6;
+    return w < bits_.size() && (bits_[w] & bit(i)) != 0;
   }
   //! Adds i; false when it was already a member.
   bool insert(std::uint32_t i) {
-    if (i >= stamp_.size()) grow(stamp_, i);
-    if (stamp_[i] == epoch_) return false;
-    stamp_[i] = epoch_;
+    const std::size_t w = i >> 6;
+    if (w >= bits_.size()) grow(bits_, w);
+    if ((bits_[w] & bit(i)) != 0) return false;
+    bits_[w] |= bit(i);
+    if (added_.size() >= 4 * bits_.size() * 64) compact();
+    added_.push_back(i);
     return true;
   }
-  bool contains(std::uint32_t i) const { return i < stamp_.size() && stamp_[i] == epoch_; }
   void erase(std::uint32_t i) {
-    if (contains(i)) stamp_[i] = epoch_ - 1;
+    if (contains(i)) bits_[i >> 6] &= ~bit(i);  // still listed: clear() clears its bit again
   }
 
  private:
-  std::vector<std::uint32_t> stamp_;
-  std::uint32_t epoch_ = 1;
+  static std::uint64_t bit(std::uint32_t i) { return std::uint64_t{1} << (i & 63); }
+  // Erased and added again many times between clears, an index is listed as often: the list
+  // is remade from the bits once it holds several entries per index.
+  void compact() {
+    added_.clear();
+    for (std::size_t w = 0; w < bits_.size(); ++w)
+      for (std::uint64_t b = bits_[w]; b != 0; b &= b - 1)
+        added_.push_back(static_cast<std::uint32_t>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(b))));
+  }
+  std::vector<std::uint64_t> bits_;
+  std::vector<std::uint32_t> added_;
 };
 
-//! A map from dense indices to values of T, emptied in O(1) like StampSet.
+//! A map from dense indices to values of T, emptied like StampSet.
 template <class T>
 class StampMap {
  public:
-  void clear() {
-    if (++epoch_ == 0) {
-      std::fill(stamp_.begin(), stamp_.end(), 0u);
-      epoch_ = 1;
-    }
-  }
+  void clear() { bits_.clear(); }
   //! The value at i, or null.
   T* find(std::uint32_t i) { return contains(i) ? &value_[i] : nullptr; }
   const T* find(std::uint32_t i) const { return contains(i) ? &value_[i] : nullptr; }
-  bool contains(std::uint32_t i) const { return i < stamp_.size() && stamp_[i] == epoch_; }
+  bool contains(std::uint32_t i) const { return bits_.contains(i); }
   //! The value at i, made `init` first if absent; `fresh` tells which.
   T& get(std::uint32_t i, const T& init, bool* fresh = nullptr) {
-    if (i >= stamp_.size()) {
-      grow(stamp_, i);
-      value_.reserve(stamp_.size());
-      value_.resize(stamp_.size());
-    }
-    const bool f = stamp_[i] != epoch_;
-    if (f) {
-      stamp_[i] = epoch_;
-      value_[i] = init;
-    }
+    if (i >= value_.size()) grow(value_, i);
+    const bool f = bits_.insert(i);
+    if (f) value_[i] = init;
     if (fresh) *fresh = f;
     return value_[i];
   }
   void set(std::uint32_t i, const T& v) { get(i, v) = v; }
 
  private:
-  std::vector<std::uint32_t> stamp_;
+  StampSet bits_;
   std::vector<T> value_;
-  std::uint32_t epoch_ = 1;
 };
 
 //! Directed edges (a pair of node indices packed in 64 bits) to 32-bit values: open addressing,
