@@ -44,7 +44,7 @@ void BM_PullConcentric(benchmark::State& state, bool frontal) {
   Journal j(m);
   std::vector<LassoPlan> plans;
   for (const Lasso& l : bench::candidates(m, region))
-    if (l.origin == "concentric 0") {
+    if (l.origin.is_border()) {
       plans.push_back(plan_lasso(j, l, &geometry, PlanOptions{}));
       break;
     }

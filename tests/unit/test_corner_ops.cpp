@@ -23,7 +23,7 @@ Lasso outer_lasso(const test::Grid& g, const std::vector<std::uint8_t>& region) 
   co.small_rings = false;
   Lasso best;
   for (Lasso& l : candidate_lassos(g.mesh, region, co))
-    if (l.origin == "concentric 0" && l.size() > best.size()) best = l;
+    if (l.origin.is_border() && l.size() > best.size()) best = l;
   return best;
 }
 

@@ -50,7 +50,7 @@ TEST(RegionChords, ColumnsOfAGridGiveOpenChordsFromWallToWallAndNothingThatLeave
   ASSERT_EQ(chords.size(), 3u);  // the three columns; every row runs out of the set
   for (std::size_t k = 0; k < chords.size(); ++k) {
     const Lasso& l = chords[k];
-    SCOPED_TRACE(l.origin);
+    SCOPED_TRACE(l.origin.text());
     EXPECT_FALSE(l.closed);
     ASSERT_EQ(l.size(), 6u);
     EXPECT_EQ(l.exits.size(), 5u);
@@ -78,7 +78,7 @@ TEST(RegionChords, AnAnnulusGivesItsClosedRingsAndItsRadialChords) {
   const std::vector<Lasso> chords = region_chords(m, all.set());
   std::size_t rings = 0, radial = 0;
   for (const Lasso& l : chords) {
-    EXPECT_EQ(lasso_defect(m, l), "") << l.origin;
+    EXPECT_EQ(lasso_defect(m, l), "") << l.origin.text();
     if (l.closed) {
       ++rings;
       EXPECT_EQ(l.size(), 16u);

@@ -712,7 +712,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     std::vector<Lasso>& into = ring_task ? rings[p] : found[p];
     into = candidate_lassos(m, QuadSet{&parts[p].quads, &label, static_cast<std::int32_t>(p + 1)}, half);
     if (adaptive)
-      into.erase(std::remove_if(into.begin(), into.end(), [](const Lasso& l) { return l.origin != "concentric 0"; }), into.end());
+      into.erase(std::remove_if(into.begin(), into.end(), [](const Lasso& l) { return !l.origin.is_border(); }), into.end());
   });
   for (std::size_t p = 0; p < parts.size(); ++p) {
     found[p].insert(found[p].end(), std::make_move_iterator(rings[p].begin()), std::make_move_iterator(rings[p].end()));
@@ -883,7 +883,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     for (std::size_t i = 0; i < first_chord; ++i) {
       const PassLasso& pl = lassos[i];
       const double len = static_cast<double>(pl.lasso.size());
-      if (dry_index[static_cast<std::size_t>(pl.part)] >= 0 && pl.lasso.origin == "concentric 0" && len * len <= budget)
+      if (dry_index[static_cast<std::size_t>(pl.part)] >= 0 && pl.lasso.origin.is_border() && len * len <= budget)
         to_straighten.push_back(i);
     }
     parallel_for(to_straighten.size(), threads, [&](std::size_t k) {

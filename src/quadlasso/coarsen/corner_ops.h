@@ -65,7 +65,7 @@ struct RungLasso {
   std::vector<std::pair<Node, Node>> rungs;  //!< rungs[k] between quads[k] and quads[k+1] (cyclic when closed)
   bool closed = true;
   std::pair<Node, Node> first_end, last_end;  //!< open lassos: the end edges on the domain boundary
-  std::string origin;
+  LassoOrigin origin;
   int family = -1;
   std::vector<std::pair<Node, Node>> joins() const;
 };

@@ -32,6 +32,17 @@ bool Lasso::is_corner(const QuadMesh& m, std::size_t k) const {
   return opposite_in_quad(in) != out;
 }
 
+std::string LassoOrigin::text() const {
+  switch (kind) {
+    case Kind::concentric: return fmt::format("concentric {}", at);
+    case Kind::ring_at_quad: return fmt::format("ring at quad {}", at);
+    case Kind::ring_at_node: return fmt::format("ring at node {}", at);
+    case Kind::chord_at_quad: return fmt::format("chord at quad {}", at);
+    case Kind::unknown: break;
+  }
+  return {};
+}
+
 std::string lasso_defect(const QuadMesh& m, const Lasso& l, std::vector<Quad>* culprits) {
   if (l.quads.size() < (l.closed ? 3u : 1u)) return "too short";
   for (Quad q : l.quads)
@@ -306,7 +317,7 @@ std::vector<Lasso> region_chords(const QuadMesh& m, const QuadSet& region) {
         l.last_end = opposite_in_quad(crossings.back());
       }
       if (!lasso_defect(m, l).empty()) continue;
-      l.origin = fmt::format("chord at quad {}", m.tag(q));
+      l.origin = {LassoOrigin::Kind::chord_at_quad, m.tag(q)};
       out.push_back(std::move(l));
     }
   }
@@ -382,7 +393,7 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, co
       }
       for (Lasso& l : found) {
         leaving.insert(leaving.end(), l.quads.begin(), l.quads.end());
-        l.origin = fmt::format("concentric {}", depth);
+        l.origin = {LassoOrigin::Kind::concentric, static_cast<std::size_t>(depth)};
         out.push_back(std::move(l));
       }
       for (Quad q : leaving) alive.erase(q.idx());
@@ -452,7 +463,7 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, co
         seeded.insert(q.idx());
         auto contains = [&](Quad f) { return std::binary_search(ring.begin(), ring.end(), f); };
         for (Lasso& l : border_lassos(m, contains, ring)) {
-          l.origin = fmt::format("ring at quad {}", m.tag(q));
+          l.origin = {LassoOrigin::Kind::ring_at_quad, m.tag(q)};
           l.family = family;
           out.push_back(std::move(l));
         }
@@ -493,7 +504,7 @@ std::vector<Lasso> candidate_lassos(const QuadMesh& m, const QuadSet& region, co
           if (!std::all_of(set.begin(), set.end(), [&](Quad f) { return region.contains(f); })) continue;
           auto contains = [&](Quad f) { return std::binary_search(set.begin(), set.end(), f); };
           for (Lasso& l : border_lassos(m, contains, set)) {
-            l.origin = fmt::format("ring at node {}", m.tag(v));
+            l.origin = {LassoOrigin::Kind::ring_at_node, m.tag(v)};
             out.push_back(std::move(l));
           }
         }

@@ -22,6 +22,24 @@
 
 namespace quadlasso {
 
+//! How a lasso was found: kept as a kind and a number (a pass holds tens of thousands of lassos;
+//! a formatted text for each cost a heap string apiece), spelt out by text().
+struct LassoOrigin {
+  enum class Kind : std::uint8_t {
+    unknown,      //!< made by hand
+    concentric,   //!< `at`: the depth of the layer (0: the region's border)
+    ring_at_quad, //!< `at`: the tag of the quad it surrounds
+    ring_at_node, //!< `at`: the tag of the node it surrounds
+    chord_at_quad //!< `at`: the tag of a quad the chord crosses
+  };
+  Kind kind = Kind::unknown;
+  std::size_t at = 0;
+  //! "concentric 2", "ring at quad 1234", "ring at node 56", "chord at quad 78", or "".
+  std::string text() const;
+  bool is_border() const { return kind == Kind::concentric && at == 0; }  //!< "concentric 0"
+  bool operator==(const LassoOrigin& o) const { return kind == o.kind && at == o.at; }
+};
+
 struct Lasso {
   std::vector<Quad> quads;  //!< in order along the loop
   //! exits[k]: the half-edge of quads[k] shared with quads[k+1] (closed: the last leads to the
@@ -29,7 +47,7 @@ struct Lasso {
   std::vector<HalfEdge> exits;
   bool closed = true;
   HalfEdge first_end, last_end;  //!< open lassos: the boundary half-edges of the end quads
-  std::string origin;            //!< how it was found ("concentric 2", "ring at quad 1234")
+  LassoOrigin origin;            //!< how it was found
   int family = -1;               //!< small rings of one lattice share a family number
 
   std::size_t size() const { return quads.size(); }
