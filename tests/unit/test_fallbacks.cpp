@@ -194,3 +194,46 @@ TEST(Coarsen, WherePlainLassosFallShortTheAdaptiveChordStraightensTheBoundingLas
   EXPECT_TRUE(check_validity(g.mesh).ok());
   EXPECT_GE(summarize_quality(g.mesh).min_scaled_jacobian, 0.7);
 }
+
+// How each lasso was found, spelt out: the texts the lassos of a pass carried before they were
+// kept as a kind and a number.
+TEST(LassoOrigin, SpellsOutHowEachLassoWasFound) {
+  test::Grid g = test::make_grid(10, 10);
+  const Members all = members_of(g.mesh, [](Quad) { return true; });
+  bool border = false, inner = false, ring = false;
+  for (const Lasso& l : candidate_lassos(g.mesh, all.set())) {
+    const std::string t = l.origin.text();
+    switch (l.origin.kind) {
+      case LassoOrigin::Kind::concentric:
+        EXPECT_EQ(t, "concentric " + std::to_string(l.origin.at));
+        EXPECT_EQ(l.origin.is_border(), l.origin.at == 0);
+        border = border || l.origin.at == 0;
+        inner = inner || l.origin.at > 0;
+        break;
+      case LassoOrigin::Kind::ring_at_quad: {
+        EXPECT_EQ(t, "ring at quad " + std::to_string(l.origin.at));
+        // the quad it surrounds is not on it, and its tag is a quad's of the mesh
+        bool tagged = false;
+        for (std::size_t i = 0; i < g.mesh.quad_capacity(); ++i) tagged = tagged || g.mesh.tag(Quad(static_cast<std::uint32_t>(i))) == l.origin.at;
+        EXPECT_TRUE(tagged) << t;
+        for (Quad q : l.quads) EXPECT_NE(g.mesh.tag(q), l.origin.at) << t;
+        ring = true;
+        break;
+      }
+      case LassoOrigin::Kind::ring_at_node:
+        EXPECT_EQ(t, "ring at node " + std::to_string(l.origin.at));
+        break;
+      default:
+        ADD_FAILURE() << "a lasso of unexpected origin: " << t;
+    }
+  }
+  EXPECT_TRUE(border);
+  EXPECT_TRUE(inner);
+  EXPECT_TRUE(ring);
+  for (const Lasso& c : region_chords(g.mesh, all.set())) {
+    EXPECT_EQ(c.origin.kind, LassoOrigin::Kind::chord_at_quad);
+    EXPECT_EQ(c.origin.text(), "chord at quad " + std::to_string(c.origin.at));
+  }
+  EXPECT_EQ(LassoOrigin{}.text(), "");
+  EXPECT_FALSE(LassoOrigin{}.is_border());
+}
