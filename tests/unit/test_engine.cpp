@@ -43,21 +43,29 @@ TEST(StampSet, InsertsFindsErasesAndForgetsEverythingOnClear) {
   EXPECT_TRUE(s.insert(1000));
 }
 
+namespace {
+
+// One random edit of both: an index below `range` erased one time in `erase_one_in`, else added;
+// the set's answer to the addition must be the std::set's.
+void random_step(StampSet& s, std::set<std::uint32_t>& ref, std::mt19937& rng, std::uint32_t range, unsigned erase_one_in) {
+  const std::uint32_t i = rng() % range;
+  if (rng() % erase_one_in == 0) {
+    ref.erase(i);
+    s.erase(i);
+  } else {
+    EXPECT_EQ(s.insert(i), ref.insert(i).second) << i;
+  }
+}
+
+}  // namespace
+
 TEST(StampSet, AgreesWithAStdSetOverManyRandomRounds) {
   StampSet s;
   std::mt19937 rng(3);
   for (int round = 0; round < 200; ++round) {
     std::set<std::uint32_t> ref;
     s.clear();
-    for (int k = 0; k < 300; ++k) {
-      const std::uint32_t i = rng() % 2000;
-      if (rng() % 4 == 0) {
-        ref.erase(i);
-        s.erase(i);
-      } else {
-        EXPECT_EQ(s.insert(i), ref.insert(i).second);
-      }
-    }
+    for (int k = 0; k < 300; ++k) random_step(s, ref, rng, 2000, 4);
     for (std::uint32_t i = 0; i < 2000; ++i) ASSERT_EQ(s.contains(i), ref.count(i) == 1) << i;
   }
 }
@@ -70,13 +78,7 @@ TEST(StampSet, AgreesWithAStdSetThroughManyErasesWithoutAClear) {
   std::set<std::uint32_t> ref;
   std::mt19937 rng(11);
   for (int k = 0; k < 20000; ++k) {
-    const std::uint32_t i = rng() % 100;
-    if (rng() % 2 == 0) {
-      ref.erase(i);
-      s.erase(i);
-    } else {
-      ASSERT_EQ(s.insert(i), ref.insert(i).second) << k;
-    }
+    random_step(s, ref, rng, 100, 2);
     if (k % 997 == 0) {
       for (std::uint32_t j = 0; j < 100; ++j) ASSERT_EQ(s.contains(j), ref.count(j) == 1) << k << " " << j;
     }

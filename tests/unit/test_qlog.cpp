@@ -463,12 +463,7 @@ std::string log_with_a_frame_line_twice(const std::string& line_start) {
 TEST(QLog, AFrameListingAnEntityTwiceIsRefused) {
   const std::string text = log_with_a_frame_line_twice("entity 1 2 ");
   ASSERT_FALSE(text.empty());
-  try {
-    parse_log(text, "x.qlog");
-    ADD_FAILURE() << "accepted a frame with an entity listed twice";
-  } catch (const LogError& e) {
-    EXPECT_NE(std::string(e.what()).find("entity of dimension 1 with tag 2 is listed twice"), std::string::npos) << e.what();
-  }
+  expect_log_error(text, "entity of dimension 1 with tag 2 is listed twice");
 }
 
 // So would one that lists an element block twice: the restore wrote its elements twice, every tag
@@ -476,13 +471,8 @@ TEST(QLog, AFrameListingAnEntityTwiceIsRefused) {
 TEST(QLog, AFrameListingAnElementBlockTwiceIsRefused) {
   const std::string text = log_with_a_frame_line_twice("block ");
   ASSERT_FALSE(text.empty());
-  try {
-    parse_log(text, "x.qlog");
-    ADD_FAILURE() << "accepted a frame with an element block listed twice";
-  } catch (const LogError& e) {
-    EXPECT_NE(std::string(e.what()).find("is listed twice"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("element block"), std::string::npos) << e.what();
-  }
+  expect_log_error(text, "is listed twice");
+  expect_log_error(text, "element block");
 }
 
 // A log of a run that changed nothing gives back the mesh it undoes only if that is the mesh it

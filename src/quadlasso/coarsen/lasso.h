@@ -37,7 +37,6 @@ struct LassoOrigin {
   //! "concentric 2", "ring at quad 1234", "ring at node 56", "chord at quad 78", or "".
   std::string text() const;
   bool is_border() const { return kind == Kind::concentric && at == 0; }  //!< "concentric 0"
-  bool operator==(const LassoOrigin& o) const { return kind == o.kind && at == o.at; }
 };
 
 struct Lasso {
