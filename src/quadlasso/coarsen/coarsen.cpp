@@ -63,8 +63,16 @@ Edge edge_key(const std::pair<Node, Node>& e) {
 // Its shape is kept in sorted flat arrays (a pass holds up to a hundred thousand candidates):
 // per quad the edges through which its lassos enter and leave it, its quads, and its nodes.
 struct Candidate {
-  std::vector<int> lassos;          //!< the pass's lassos it pulls
-  std::vector<std::uint8_t> ops;    //!< per lasso: with corner operations
+  //! The pass's lassos it pulls: one (`lasso`, pulled as `op` says: 0 plain, 1 with corner
+  //! operations, 2 straightened into a chord; see PatchPull), or a lattice of small rings
+  //! (`lattice`, all plain). A pass holds tens of thousands of candidates, nearly all of one
+  //! lasso: two small vectors each were 2 allocations and 48 bytes a candidate.
+  int lasso = -1;
+  std::uint8_t op = 0;
+  std::vector<int> lattice;
+  std::size_t size() const { return lattice.empty() ? 1 : lattice.size(); }
+  int lasso_at(std::size_t k) const { return lattice.empty() ? lasso : lattice[k]; }
+  std::uint8_t op_at(std::size_t) const { return lattice.empty() ? op : std::uint8_t{0}; }
   bool has_ops = false;
   std::vector<std::pair<std::uint32_t, Edge>> edges;  //!< (quad, edge), sorted; freed once the conflicts are found
   std::vector<std::uint32_t> quads;                   //!< the quads of `edges`, sorted, once each
@@ -175,7 +183,7 @@ bool compatible(const QuadMesh& m, const Stamped& a, const Candidate& b, std::si
 // are removed once.
 struct Sharing {
   int a = 0, b = 0;
-  std::size_t quads = 0;
+  std::uint32_t quads = 0;  // (a pass holds hundreds of thousands of pairs: 12 bytes each)
 };
 
 std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vector<Candidate*>& cands,
@@ -233,7 +241,8 @@ std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vect
         conflicts.emplace_back(std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b));
         continue;
       }
-      if (shared > 0) sharing.push_back({std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b), shared});
+      if (shared > 0)
+        sharing.push_back({std::min(static_cast<int>(a), b), std::max(static_cast<int>(a), b), static_cast<std::uint32_t>(shared)});
       // Halves of whole numbers: exact, whatever the order they are added in.
       ca.shared += 0.5 * static_cast<double>(shared);
       cb.shared += 0.5 * static_cast<double>(shared);
@@ -423,7 +432,11 @@ constexpr int kRepairRounds = 3;
 struct PassLasso {
   Lasso lasso;
   int part = 0;
-  Projection plain;          // the plain stitch, projected
+  // The plain stitch, projected: the figures the pass reads of its Projection (a pass holds tens
+  // of thousands of lassos; the whole Projection, with its refusal text, is twice the size).
+  bool plain_legal = false;
+  int plain_max_valence = 0;
+  double plain_quality = -1;
   bool plain_ok = false;     // offered without corner operations
   bool ops_ok = false;       // offered with corner operations (planned again at pull time)
   std::size_t plain_removed = 0, ops_removed = 0;
@@ -764,8 +777,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     pl.floor = footprint_floor(m, pl.lasso.quads, asked, &quality);
     ProjectionOptions pjo = po.projection;
     pjo.check_stitch_below = pl.floor - kFloorSlack;
-    pl.plain = project_pull(m, pl.lasso.quads, pl.lasso.joins(m), geometry, pjo);
-    Projection& pj = pl.plain;
+    Projection pj = project_pull(m, pl.lasso.quads, pl.lasso.joins(m), geometry, pjo);
     if (pj.min_quality < pl.floor - kFloorSlack && pj.valence_repairs == 0 && pj.min_quality_as_stitched >= pl.floor)
       pj.min_quality = pl.floor;
     pl.plain_removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
@@ -773,6 +785,9 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     // measures a node of valence 6 or more before the repair splits it): a stitch projected below
     // the floor is still offered, as uncertain, and the real pull decides.
     pl.plain_ok = !adaptive && pj.legal && pl.plain_removed > 0;
+    pl.plain_legal = pj.legal;
+    pl.plain_max_valence = pj.max_valence;
+    pl.plain_quality = pj.min_quality;
   };
   parallel_for(lassos.size(), threads, [&](std::size_t i) { project(lassos[i]); });
   // (planned in patches, in parallel: a plan tries its operations for real, on its own copy)
@@ -786,9 +801,10 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   std::size_t region_quads = 0;
   for (const Part& part : parts) region_quads += part.quads.size();
   for (std::size_t i = 0; i < lassos.size(); ++i) {
-    const Projection& pj = lassos[i].plain;
-    if (!pj.legal || !po.ops.any()) continue;
-    const bool short_of = pj.min_quality < lassos[i].floor - kFloorSlack || pj.max_valence >= 6 || po.ops.everywhere || po.ops.straighten;
+    const PassLasso& pl = lassos[i];
+    if (!pl.plain_legal || !po.ops.any()) continue;
+    const bool short_of =
+        pl.plain_quality < pl.floor - kFloorSlack || pl.plain_max_valence >= 6 || po.ops.everywhere || po.ops.straighten;
     if (short_of) to_plan.push_back(i);
   }
   std::stable_sort(to_plan.begin(), to_plan.end(),
@@ -835,7 +851,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     std::vector<double> supply(parts.size(), 0.0);
     for (const PassLasso& pl : lassos) {
       double best = 0;
-      if (pl.plain_ok && pl.plain.min_quality >= pl.floor - kFloorSlack) best = static_cast<double>(pl.plain_removed);
+      if (pl.plain_ok && pl.plain_quality >= pl.floor - kFloorSlack) best = static_cast<double>(pl.plain_removed);
       if (pl.ops_ok && pl.ops_quality >= pl.floor - kFloorSlack) best = std::max(best, static_cast<double>(pl.ops_removed));
       supply[static_cast<std::size_t>(pl.part)] += best;
     }
@@ -909,9 +925,13 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   for (std::size_t i = 0; i < n_lassos; ++i) {
     const PassLasso& pl = lasso_at(i);
     n_cands += (pl.plain_ok ? 1 : 0) + (pl.ops_ok ? 1 : 0) + (pl.straight_ok ? 1 : 0);
-    if (pl.lasso.family >= 0 && pl.plain_ok) ++n_cands;  // at most one lattice per two rings
+    if (pl.lasso.family >= 0 && pl.plain_ok) families[{pl.part, pl.lasso.family}].push_back(static_cast<int>(i));
   }
-  cands.reserve(n_cands);  // exactly what it holds or a little more: no doubling
+  for (const auto& [key, members] : families) n_cands += members.size() >= 2 ? 1 : 0;  // each lattice whole
+  // What it holds at most, and nearly exactly (a lattice whose projection falls short is left
+  // out): no doubling. Counting a lattice per two rings, as before, reserved twice what the
+  // frontal plates' passes hold (6 MB of the 148k-quad plate's heap).
+  cands.reserve(n_cands);
   cand_part.reserve(n_cands);
   for (std::size_t i = 0; i < n_lassos; ++i) {
     const PassLasso& pl = lasso_at(i);
@@ -919,17 +939,16 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     for (int with_ops = 0; with_ops < 3; ++with_ops) {
       if (with_ops == 0 ? !pl.plain_ok : with_ops == 1 ? !pl.ops_ok : !pl.straight_ok) continue;
       Candidate c;
-      c.lassos = {static_cast<int>(i)};
-      c.ops = {static_cast<std::uint8_t>(with_ops)};
+      c.lasso = static_cast<int>(i);
+      c.op = static_cast<std::uint8_t>(with_ops);
       c.has_ops = with_ops != 0;
       c.removed = with_ops == 0 ? pl.plain_removed : with_ops == 1 ? pl.ops_removed : pl.straight_removed;
-      c.quality = with_ops == 0 ? pl.plain.min_quality : with_ops == 1 ? pl.ops_quality : pl.straight_quality;
+      c.quality = with_ops == 0 ? pl.plain_quality : with_ops == 1 ? pl.ops_quality : pl.straight_quality;
       c.floor = pl.floor;
       c.min_quality = rank(c.quality, c.floor);
       cands.push_back(std::move(c));
       cand_part.push_back(pl.part);
     }
-    if (pl.lasso.family >= 0 && pl.plain_ok) families[{pl.part, pl.lasso.family}].push_back(static_cast<int>(i));
   }
   std::vector<std::vector<int>> fams;
   std::vector<int> fam_part;
@@ -957,8 +976,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     for (int i : fams[f]) fam_floor = std::min(fam_floor, lasso_at(static_cast<std::size_t>(i)).floor);
     if (!pj.legal || removed == 0 || pj.min_quality < fam_floor - kFloorSlack) continue;  // a whole lattice is no gamble
     Candidate c;
-    c.lassos = fams[f];
-    c.ops.assign(fams[f].size(), 0);
+    c.lattice = fams[f];
     c.removed = removed;
     c.quality = pj.min_quality;
     c.floor = fam_floor;
@@ -967,7 +985,8 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     cand_part.push_back(fam_part[f]);
   }
   parallel_for(cands.size(), threads, [&](std::size_t i) {
-    for (int l : cands[i].lassos) add_shape(m, cands[i], to_rungs(m, lasso_at(static_cast<std::size_t>(l)).lasso));
+    for (std::size_t k = 0; k < cands[i].size(); ++k)
+      add_shape(m, cands[i], to_rungs(m, lasso_at(static_cast<std::size_t>(cands[i].lasso_at(k))).lasso));
     seal_shape(cands[i]);
   });
   pr.feasible += cands.size();
@@ -1090,10 +1109,10 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       c.candidates.push_back(picked[k]);
       c.projected_removed += cd.removed;
       c.projected_quality = c.candidates.size() == 1 ? cd.quality : std::min(c.projected_quality, cd.quality);
-      for (std::size_t i = 0; i < cd.lassos.size(); ++i) {
-        const Lasso& l = lasso_at(static_cast<std::size_t>(cd.lassos[i])).lasso;
+      for (std::size_t i = 0; i < cd.size(); ++i) {
+        const Lasso& l = lasso_at(static_cast<std::size_t>(cd.lasso_at(i))).lasso;
         c.pull.lassos.push_back(&l);
-        c.pull.plan_ops.push_back(cd.ops[i]);
+        c.pull.plan_ops.push_back(cd.op_at(i));
         c.seeds.insert(c.seeds.end(), l.quads.begin(), l.quads.end());
       }
       c.pull.floor = asked;
@@ -1104,7 +1123,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     // Not a lattice: its rings share corner quads, and only stitch together.
     for (Cluster& c : out) {
       bool lattice = false;
-      for (int k : c.candidates) lattice = lattice || cands[static_cast<std::size_t>(k)].lassos.size() > 1;
+      for (int k : c.candidates) lattice = lattice || !cands[static_cast<std::size_t>(k)].lattice.empty();
       c.pull.one_by_one = c.pull.lassos.size() >= 16 && !lattice;
     }
     return out;
@@ -1119,8 +1138,8 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       if (c.accepted)
         for (int i : c.candidates) {
           const Candidate& k = cands[static_cast<std::size_t>(i)];
-          if (k.ops[0] == 2) ++pr.straightened_pulled;
-          else if (static_cast<std::size_t>(k.lassos[0]) >= first_chord) ++pr.chords_pulled;
+          if (k.op_at(0) == 2) ++pr.straightened_pulled;
+          else if (static_cast<std::size_t>(k.lasso_at(0)) >= first_chord) ++pr.chords_pulled;
         }
   };
   count_fallbacks(clusters);
