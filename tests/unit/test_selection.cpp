@@ -310,6 +310,71 @@ TEST(Selection, RejectsConflictsOutOfRange) {
   EXPECT_THROW(select_lassos_exhaustive(big), std::invalid_argument);
 }
 
+TEST(Selection, CountsInPlaceOfRemovedWeighLikeACopyOfTheProblem) {
+  // SelectionOptions::counts: the same problem weighed otherwise gives what a copy of it with
+  // those counts as `removed` gives (the set, its total, its quality), and counts of the wrong
+  // length are refused.
+  std::mt19937 rng(1225);
+  std::size_t differ = 0;
+  for (int t = 0; t < 300; ++t) {
+    const std::size_t n = std::uniform_int_distribution<std::size_t>(1, 16)(rng);
+    const SelectionProblem p = random_problem(rng, n);
+    std::vector<std::size_t> counts(n);
+    for (std::size_t i = 0; i < n; ++i) counts[i] = std::uniform_int_distribution<std::size_t>(0, 12)(rng);
+    SelectionProblem copy = p;
+    for (std::size_t i = 0; i < n; ++i) copy.candidates[i].removed = counts[i];
+    SelectionOptions so;
+    so.counts = &counts;
+    const Selection s = select_lassos(p, so);
+    const Selection c = select_lassos(copy);
+    ASSERT_EQ(s.chosen, c.chosen) << "problem " << t << ": " << describe(copy);
+    EXPECT_EQ(s.removed, c.removed);
+    EXPECT_EQ(s.reaches_goal, c.reaches_goal);
+    EXPECT_EQ(s.min_quality, c.min_quality);
+    differ += s.chosen != select_lassos(p).chosen ? 1 : 0;
+  }
+  EXPECT_GT(differ, 30U);  // the counts do change the choice
+  const std::vector<std::size_t> short_counts(1, 3);
+  SelectionOptions so;
+  so.counts = &short_counts;
+  EXPECT_THROW(select_lassos(problem({{4, 0.9}, {2, 0.8}}, {}, 4, 0), so), std::invalid_argument);
+}
+
+TEST(Selection, ASharedConflictGraphChoosesWhatItsOwnWould) {
+  // SelectionOptions::graph: the problem's graph built once (conflict_graph) and shared gives the
+  // same sets as a graph of the selection's own, whether every candidate can be chosen (the
+  // shared one is used) or some cannot (a lasso alongside itself, one removing nothing, one past
+  // goal + tolerance: the selection builds its own).
+  std::mt19937 rng(2512);
+  std::size_t all_usable = 0;
+  for (int t = 0; t < 300; ++t) {
+    const std::size_t n = std::uniform_int_distribution<std::size_t>(1, 16)(rng);
+    SelectionProblem p = random_problem(rng, n);
+    for (LassoCandidate& c : p.candidates) c.quality = std::max(c.quality, p.min_quality);
+    if (t % 3 == 1) p.conflicts.emplace_back(0, 0);
+    if (t % 3 == 2) p.candidates[n - 1].removed = 0;
+    bool usable = t % 3 == 0;
+    for (const LassoCandidate& c : p.candidates) usable = usable && c.removed <= p.goal + p.tolerance;
+    all_usable += usable ? 1 : 0;
+    SelectionOptions so;
+    so.graph = conflict_graph(p);
+    const Selection shared = select_lassos(p, so);
+    const Selection own = select_lassos(p);
+    ASSERT_EQ(shared.chosen, own.chosen) << "problem " << t << ": " << describe(p);
+    EXPECT_EQ(shared.removed, own.removed);
+    EXPECT_EQ(shared.components, own.components);
+    // With whole counts too (the pass's second selection shares the graph of its first).
+    std::vector<std::size_t> counts(n);
+    for (std::size_t i = 0; i < n; ++i) counts[i] = p.candidates[i].removed + i % 2;
+    so.counts = &counts;
+    SelectionOptions own_counts;
+    own_counts.counts = &counts;
+    ASSERT_EQ(select_lassos(p, so).chosen, select_lassos(p, own_counts).chosen) << "problem " << t;
+  }
+  EXPECT_GT(all_usable, 30U);  // the shared graph is used, not only the fall-back
+  EXPECT_THROW(conflict_graph(problem({{4, 0.9}}, {{0, 1}}, 4, 0)), std::invalid_argument);
+}
+
 TEST(Selection, MatchesExhaustiveOnRandomProblems) {
   std::mt19937 rng(20240531);
   std::size_t reached = 0, unreached = 0, nodes = 0, subsets = 0;

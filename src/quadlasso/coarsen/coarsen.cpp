@@ -250,7 +250,7 @@ std::vector<std::pair<int, int>> conflicts_of(const QuadMesh& m, const std::vect
   }
   std::sort(conflicts.begin(), conflicts.end());
   std::sort(sharing.begin(), sharing.end(), [](const Sharing& x, const Sharing& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
-  conflicts.shrink_to_fit();  // kept through the selection, and copied for its second problem
+  conflicts.shrink_to_fit();  // kept through the selection and the repair rounds
   sharing.shrink_to_fit();
   return conflicts;
 }
@@ -279,9 +279,11 @@ bool window_missed(const std::vector<Candidate*>& cands, const std::vector<Shari
 }
 
 // The same problem with every candidate counted whole (keep_window's second selection).
-SelectionProblem with_whole_counts(SelectionProblem sp, const std::vector<Candidate*>& cands) {
-  for (std::size_t i = 0; i < cands.size(); ++i) sp.candidates[i].removed = cands[i]->removed;
-  return sp;
+// (SelectionOptions::counts: the problem and its conflicts are not copied.)
+std::vector<std::size_t> whole_counts(const std::vector<Candidate*>& cands) {
+  std::vector<std::size_t> counts(cands.size());
+  for (std::size_t i = 0; i < cands.size(); ++i) counts[i] = cands[i]->removed;
+  return counts;
 }
 
 // Brings a chosen set's exact projected total into [goal - tol, goal + tol] when the selection's
@@ -303,7 +305,15 @@ void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing
   auto miss = [&](std::size_t t) { return t < lo ? lo - t : t > hi ? t - hi : 0; };
   std::vector<std::uint8_t> in = mask_of(sel);
   std::size_t total = projected_total(cands, sharing, in);
-  const Selection whole = whole_made != nullptr ? *whole_made : select_lassos(with_whole_counts(sp, cands), so);
+  Selection whole;
+  if (whole_made != nullptr) {
+    whole = *whole_made;
+  } else {
+    const std::vector<std::size_t> counts = whole_counts(cands);
+    SelectionOptions whole_so = so;
+    whole_so.counts = &counts;
+    whole = select_lassos(sp, whole_so);
+  }
   std::vector<std::uint8_t> in2 = mask_of(whole);
   const std::size_t total2 = projected_total(cands, sharing, in2);
   if (miss(total2) < miss(total) || (miss(total2) == miss(total) && total2 <= hi && total > hi)) {
@@ -1000,6 +1010,15 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   std::vector<std::vector<Candidate*>> part_cands(parts.size());
   std::vector<std::vector<Sharing>> part_sharing(parts.size());
   std::vector<SelectionProblem> problems(parts.size());
+  // A part too large for the others to keep the remaining cores busy beside it (a frontal plate's
+  // pass 1 is one large part and a few small ones) gets the second selection keep_window may
+  // need, with every quad counted whole, as a task of its own beside its first (below); the two
+  // share one conflict graph (8 MB of the 148k-quad plate's heap at its peak).
+  const std::size_t workers = static_cast<std::size_t>(std::max(1, threads));
+  std::vector<std::uint8_t> beside(parts.size(), 0);
+  for (std::size_t p = 0; p < parts.size(); ++p)
+    beside[p] = !of_part[p].empty() && workers > 1 && of_part[p].size() * workers >= cands.size() ? 1 : 0;
+  std::vector<std::shared_ptr<const Adjacency>> graphs(parts.size());
   parallel_for(parts.size(), threads, [&](std::size_t p) {
     if (of_part[p].empty()) return;
     std::vector<Candidate*>& mine = part_cands[p];
@@ -1017,26 +1036,20 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     // The edges were for the conflicts only: what is left of the pass (clusters, repair rounds)
     // reads the quads and nodes. About 4 MB of a 148k-quad plate's heap at the pulls' peak.
     for (Candidate* c : mine) std::vector<std::pair<std::uint32_t, Edge>>().swap(c->edges);
+    if (beside[p]) graphs[p] = conflict_graph(sp);
   });
-  // Each part's selection is a task, the largest first. A part too large for the others to keep
-  // the remaining cores busy beside it (a frontal plate's pass 1 is one large part and a few
-  // small ones) gets the second selection keep_window may need, with every quad counted whole,
-  // as a task of its own after the others, made beside its first; when the first turns out not
-  // to need it, it is stopped and thrown away. Either way keep_window gets the same sets: the
-  // bytes do not depend on the threads.
-  const std::size_t workers = static_cast<std::size_t>(std::max(1, threads));
+  // Each part's selection is a task, the largest first; a part `beside` marks gets its second
+  // selection as a task after the others, made beside its first; when the first turns out not to
+  // need it, it is stopped and thrown away. Either way keep_window gets the same sets: the bytes
+  // do not depend on the threads.
   std::vector<std::size_t> busy;
   for (std::size_t p = 0; p < parts.size(); ++p)
     if (!of_part[p].empty()) busy.push_back(p);
   std::stable_sort(busy.begin(), busy.end(), [&](std::size_t a, std::size_t b) { return of_part[a].size() > of_part[b].size(); });
   std::vector<std::pair<std::size_t, bool>> tasks;  // (part, the selection with whole counts)
-  std::vector<std::uint8_t> beside(parts.size(), 0);
   for (const std::size_t p : busy) tasks.emplace_back(p, false);
   for (const std::size_t p : busy)
-    if (workers > 1 && of_part[p].size() * workers >= cands.size()) {
-      beside[p] = 1;
-      tasks.emplace_back(p, true);
-    }
+    if (beside[p]) tasks.emplace_back(p, true);
   std::vector<Selection> wholes(parts.size());
   std::vector<std::atomic<bool>> not_needed(parts.size());
   for (auto& f : not_needed) f.store(false);
@@ -1046,18 +1059,28 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       if (not_needed[p].load()) return;
       SelectionOptions so = opt.selection;
       so.cancel = &not_needed[p];
-      wholes[p] = select_lassos(with_whole_counts(problems[p], part_cands[p]), so);
+      const std::vector<std::size_t> counts = whole_counts(part_cands[p]);
+      so.counts = &counts;
+      so.graph = graphs[p];
+      wholes[p] = select_lassos(problems[p], so);
       return;
     }
-    sels[p] = select_lassos(problems[p], opt.selection);
+    SelectionOptions so = opt.selection;
+    so.graph = graphs[p];
+    sels[p] = select_lassos(problems[p], so);
     if (beside[p] && !window_missed(part_cands[p], part_sharing[p], problems[p], sels[p])) not_needed[p].store(true);
   });
+  std::vector<std::shared_ptr<const Adjacency>>().swap(graphs);
   parallel_for(busy.size(), threads, [&](std::size_t k) {
     const std::size_t p = busy[k];
     keep_window(part_cands[p], part_sharing[p], problems[p], opt.selection, sels[p], beside[p] ? &wholes[p] : nullptr);
   });
   std::vector<std::vector<std::pair<int, int>>> part_conflicts(parts.size());
   for (std::size_t p = 0; p < parts.size(); ++p) part_conflicts[p] = std::move(problems[p].conflicts);
+  // The sharing pairs and the problems were the selection's: the pulls' peak comes later (4 MB of
+  // the 148k-quad plate's heap there).
+  std::vector<std::vector<Sharing>>().swap(part_sharing);
+  std::vector<SelectionProblem>().swap(problems);
   std::vector<int> chosen;
   std::vector<std::uint8_t> is_chosen(cands.size(), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {

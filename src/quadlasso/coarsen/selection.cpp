@@ -112,11 +112,17 @@ class BitRows {
 
 // The usable candidates (quality >= min_quality, 0 < removed <= goal + tolerance, no conflict with
 // themselves), renumbered 0..n-1 in the order of their original indices.
+// The neighbour lists of a graph, its own or shared with other selections of the same problem.
+struct SharedRows {
+  std::shared_ptr<const Adjacency> rows;
+  Adjacency::Row operator[](std::size_t v) const { return (*rows)[v]; }
+};
+
 struct Graph {
   std::vector<int> original;
   std::vector<Weight> w;
   std::vector<double> q;
-  Adjacency adj;
+  SharedRows adj;
 };
 
 struct Budget {
@@ -895,34 +901,47 @@ void check_conflicts(const SelectionProblem& p) {
 }
 
 //! Candidates that can be part of a feasible set and can change its value.
-std::vector<char> usable_candidates(const SelectionProblem& p, Weight upper) {
+// (`counts`, when given, in place of the candidates' `removed`: SelectionOptions::counts.)
+Weight count_of(const SelectionProblem& p, const std::vector<std::size_t>* counts, std::size_t i) {
+  return counts != nullptr ? (*counts)[i] : p.candidates[i].removed;
+}
+
+std::vector<char> usable_candidates(const SelectionProblem& p, Weight upper, const std::vector<std::size_t>* counts = nullptr) {
   std::vector<char> ok(p.candidates.size(), 0);
   for (std::size_t i = 0; i < p.candidates.size(); ++i) {
     const LassoCandidate& c = p.candidates[i];
-    ok[i] = c.quality >= p.min_quality && c.removed > 0 && c.removed <= upper ? 1 : 0;
+    const Weight w = count_of(p, counts, i);
+    ok[i] = c.quality >= p.min_quality && w > 0 && w <= upper ? 1 : 0;
   }
   for (const auto& [a, b] : p.conflicts)
     if (a == b) ok[static_cast<std::size_t>(a)] = 0;
   return ok;
 }
 
-Graph build_graph(const SelectionProblem& p, Weight upper) {
-  const std::vector<char> ok = usable_candidates(p, upper);
+Graph build_graph(const SelectionProblem& p, Weight upper, const std::vector<std::size_t>* counts,
+                  const std::shared_ptr<const Adjacency>& shared) {
+  const std::vector<char> ok = usable_candidates(p, upper, counts);
   Graph g;
   std::vector<int> local(p.candidates.size(), -1);
   for (std::size_t i = 0; i < p.candidates.size(); ++i) {
     if (ok[i] == 0) continue;
     local[i] = static_cast<int>(g.original.size());
     g.original.push_back(static_cast<int>(i));
-    g.w.push_back(p.candidates[i].removed);
+    g.w.push_back(count_of(p, counts, i));
     g.q.push_back(p.candidates[i].quality);
   }
-  g.adj.build(g.original.size(), [&](const auto& f) {
+  if (shared != nullptr && g.original.size() == p.candidates.size()) {
+    g.adj.rows = shared;  // every candidate usable: local and original indices are the same
+    return g;
+  }
+  auto rows = std::make_shared<Adjacency>();
+  rows->build(g.original.size(), [&](const auto& f) {
     for (const auto& [a, b] : p.conflicts) {
       const int la = local[static_cast<std::size_t>(a)], lb = local[static_cast<std::size_t>(b)];
       if (la >= 0 && lb >= 0 && la != lb) f(la, lb);
     }
   });
+  g.adj.rows = std::move(rows);
   return g;
 }
 
@@ -944,14 +963,14 @@ std::size_t count_components(std::size_t n, const std::vector<std::pair<int, int
   return count;
 }
 
-Selection describe(const SelectionProblem& p, std::vector<int> chosen, Weight lower) {
+Selection describe(const SelectionProblem& p, std::vector<int> chosen, Weight lower, const std::vector<std::size_t>* counts = nullptr) {
   Selection s;
   std::sort(chosen.begin(), chosen.end());
   s.chosen = std::move(chosen);
   bool any = false;
   for (const int i : s.chosen) {
     const LassoCandidate& c = p.candidates[static_cast<std::size_t>(i)];
-    s.removed += c.removed;
+    s.removed += count_of(p, counts, static_cast<std::size_t>(i));
     s.min_quality = any ? std::min(s.min_quality, c.quality) : c.quality;
     any = true;
   }
@@ -973,7 +992,10 @@ Selection select_lassos(const SelectionProblem& problem, const SelectionOptions&
                                                                                               : options.max_work_per_candidate * n;
     max_work = std::min(max_work, std::max(options.min_work, scaled));
   }
-  Solver solver(build_graph(problem, lim.upper), options.max_nodes, max_work, options.cancel);
+  if (options.counts != nullptr && options.counts->size() != problem.candidates.size())
+    throw std::invalid_argument("select_lassos: counts for " + std::to_string(options.counts->size()) + " candidates, not " +
+                                std::to_string(problem.candidates.size()));
+  Solver solver(build_graph(problem, lim.upper, options.counts, options.graph), options.max_nodes, max_work, options.cancel);
   const Graph& g = solver.graph();
 
   // The distinct qualities, ascending: the thresholds tau to search over.
@@ -1008,7 +1030,7 @@ Selection select_lassos(const SelectionProblem& problem, const SelectionOptions&
     return out;
   };
   const auto finish = [&](const std::vector<int>& set) {
-    Selection s = describe(problem, to_original(set), lim.lower);
+    Selection s = describe(problem, to_original(set), lim.lower, options.counts);
     s.nodes_explored = solver.budget().nodes;
     s.optimal = !solver.budget().hit;
     s.components = solver.components(-std::numeric_limits<double>::infinity()).size();
@@ -1037,6 +1059,17 @@ Selection select_lassos(const SelectionProblem& problem, const SelectionOptions&
     }
   }
   return finish(raise_threshold(std::move(first.set), reach));
+}
+
+// ---------------------------------------------------------------------------------------------
+std::shared_ptr<const Adjacency> conflict_graph(const SelectionProblem& problem) {
+  check_conflicts(problem);
+  auto rows = std::make_shared<Adjacency>();
+  rows->build(problem.candidates.size(), [&](const auto& f) {
+    for (const auto& [a, b] : problem.conflicts)
+      if (a != b) f(a, b);
+  });
+  return rows;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -22,8 +22,11 @@
 #include <atomic>
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <utility>
 #include <vector>
+
+#include "quadlasso/core/adjacency.h"
 
 namespace quadlasso {
 
@@ -58,6 +61,13 @@ struct SelectionOptions {
   //! When set and it turns true, the search stops as soon as it can and the result means
   //! nothing (for a selection made ahead of knowing whether it will be needed).
   const std::atomic<bool>* cancel = nullptr;
+  //! When set: per candidate, the quads to count it for in place of its `removed` (the same
+  //! problem weighed otherwise, without a copy of its conflicts; select_lassos only).
+  const std::vector<std::size_t>* counts = nullptr;
+  //! When set: the problem's conflict graph over all its candidates (conflict_graph), shared by
+  //! selections of one problem made at once instead of each building its own. Used when every
+  //! candidate can be chosen; otherwise the selection builds the graph of those that can.
+  std::shared_ptr<const Adjacency> graph = nullptr;
 };
 
 struct Selection {
@@ -74,6 +84,10 @@ struct Selection {
   //! 0 < removed <= goal + tolerance, not conflicting with themselves).
   std::size_t components = 0;
 };
+
+//! The conflict graph of `problem` over all its candidates, for SelectionOptions::graph (pairs
+//! (i, i) are left out: such a candidate cannot be chosen, and a selection then builds its own).
+std::shared_ptr<const Adjacency> conflict_graph(const SelectionProblem& problem);
 
 //! Branch and bound: independent parts of the conflict graph are searched separately, bounds
 //! prune branches that cannot beat the best set found so far, and the node budget keeps it fast.
