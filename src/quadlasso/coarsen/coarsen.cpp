@@ -1081,6 +1081,12 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   // the 148k-quad plate's heap there).
   std::vector<std::vector<Sharing>>().swap(part_sharing);
   std::vector<SelectionProblem>().swap(problems);
+  // So were the candidates' shapes: what is left of the pass reads a candidate's quads and
+  // nodes off its lassos (for_each_quad; a quad the pass has not touched keeps its corners).
+  for (Candidate& c : cands) {
+    std::vector<std::uint32_t>().swap(c.quads);
+    std::vector<std::uint32_t>().swap(c.nodes);
+  }
   std::vector<int> chosen;
   std::vector<std::uint8_t> is_chosen(cands.size(), 0);
   for (std::size_t p = 0; p < parts.size(); ++p) {
@@ -1102,12 +1108,20 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
   pr.seconds_selection += since(t);
   if (chosen.empty()) return;
 
+  // A candidate's quads, each as often as its lassos hold it.
+  auto for_each_quad = [&](const Candidate& c, const auto& f) {
+    for (std::size_t k = 0; k < c.size(); ++k)
+      for (Quad q : lasso_at(static_cast<std::size_t>(c.lasso_at(k))).lasso.quads) f(q);
+  };
+
   // Clusters: chosen candidates that share a node are pulled together, as one stitch.
   t = Clock::now();
   auto make_clusters = [&](const std::vector<int>& picked) {
     std::vector<std::pair<std::uint32_t, int>> at;  // (node, index in picked)
     for (std::size_t k = 0; k < picked.size(); ++k)
-      for (std::uint32_t v : cands[static_cast<std::size_t>(picked[k])].nodes) at.emplace_back(v, static_cast<int>(k));
+      for_each_quad(cands[static_cast<std::size_t>(picked[k])], [&](Quad q) {
+        for (int i = 0; i < 4; ++i) at.emplace_back(m.corner(q, i).idx(), static_cast<int>(k));
+      });
     std::sort(at.begin(), at.end());
     std::vector<int> parent(picked.size());
     for (std::size_t k = 0; k < parent.size(); ++k) parent[k] = static_cast<int>(k);
@@ -1225,8 +1239,13 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         for (int b : adj[k]) next_to_refused |= refused[static_cast<std::size_t>(ids[static_cast<std::size_t>(b)])] != 0;
         if (!next_to_refused) continue;
         bool fresh = true;
-        for (std::uint32_t q : c.quads) fresh = fresh && !touched.quads.contains(q);
-        for (std::uint32_t v : c.nodes) fresh = fresh && !touched.nodes.contains(v) && !m.is_deleted(Node(v));
+        for_each_quad(c, [&](Quad q) {
+          fresh = fresh && !touched.quads.contains(q.idx());
+          for (int i = 0; i < 4 && fresh; ++i) {
+            const Node v = m.corner(q, i);
+            fresh = !touched.nodes.contains(v.idx()) && !m.is_deleted(v);
+          }
+        });
         if (!fresh) continue;
         picked.push_back(g);
         retried += again;
