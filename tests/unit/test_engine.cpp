@@ -274,6 +274,112 @@ TEST(Patch, APullWorkedOnInACopyAndWrittenBackIsThePullMadeOnTheWholeMesh) {
   EXPECT_EQ(shape(patched.g.mesh), shape(before));
 }
 
+TEST(Patch, APullMadeInPlaceIsThePullMadeInACopyAndWrittenBack) {
+  // work_in_place (a big cluster, worked on alone) against work_patch and apply_patch_delta: the
+  // same quads where they are, the same delta figures, the accept callback asked once at the
+  // journal's mark before the pull, and an edit through the journal that undoes exactly.
+  PatchCase copied, in_place;
+  PatchOptions opt;
+  opt.pull.smooth_rings = 2;
+  PatchPull pull;
+  pull.plan_ops = {0};
+  pull.floor = 0;
+
+  Journal jc(copied.g.mesh);
+  jc.build_line_index();
+  pull.lassos = {&copied.lasso};
+  const PatchResult res = work_patch(jc, patch_quads(copied.g.mesh, copied.lasso.quads, opt.radius), {pull}, opt);
+  ASSERT_EQ(res.deltas.size(), 1u);
+  PatchMap map;
+  ASSERT_TRUE(apply_patch_delta(jc, res, res.deltas[0], map));
+
+  Journal ji(in_place.g.mesh);
+  ji.build_line_index();
+  const QuadMesh before = in_place.g.mesh;
+  pull.lassos = {&in_place.lasso};
+  std::vector<std::pair<std::size_t, std::size_t>> asked;  // (removed, mark)
+  const InPlaceResult ir = work_in_place(ji, patch_quads(in_place.g.mesh, in_place.lasso.quads, opt.radius), {pull}, opt,
+                                         [&](const PatchDelta& d, std::size_t mark) {
+                                           asked.emplace_back(d.removed, mark);
+                                           EXPECT_EQ(d.lassos, 1u);
+                                           EXPECT_GE(d.min_quality, d.floor - kFloorSlack);
+                                           return true;
+                                         });
+  ASSERT_EQ(asked.size(), 1u);
+  EXPECT_EQ(asked[0].first, res.deltas[0].removed);
+  EXPECT_EQ(asked[0].second, 0u);
+  EXPECT_EQ(ir.refused_lassos, 0u);
+  EXPECT_EQ(ir.held_back, 0u);
+  EXPECT_EQ(ir.accepted, std::vector<std::uint8_t>{1});
+  EXPECT_EQ(in_place.g.mesh.n_quads(), copied.g.mesh.n_quads());
+  EXPECT_EQ(shape(in_place.g.mesh), shape(copied.g.mesh));
+  EXPECT_TRUE(check_validity(in_place.g.mesh).ok());
+  ji.undo_to(0);
+  EXPECT_EQ(shape(in_place.g.mesh), shape(before));
+}
+
+TEST(Patch, InPlaceARefusedOrHeldBackPullLeavesTheMeshAsItWas) {
+  // Below its floor the pull is refused and undone; kept but not accepted (its part would go past
+  // goal + tolerance) it is undone too, and it and every pull after it are held back. Nodes the
+  // run may not move are fixed only while the patch is worked on.
+  PatchOptions opt;
+  opt.pull.smooth_rings = 2;
+  {
+    test::Grid g = test::make_grid(20, 20);
+    std::vector<std::uint8_t> region(g.mesh.quad_capacity(), 0);
+    for (Quad q : block(g, 7, 7, 13, 13)) region[q.idx()] = 1;
+    CandidateOptions co;
+    co.small_rings = false;
+    Lasso lasso;
+    for (Lasso& l : candidate_lassos(g.mesh, region, co))
+      if (l.closed && l.size() == 20) lasso = l;
+    ASSERT_EQ(lasso.size(), 20u);
+    Journal j(g.mesh);
+    j.build_line_index();
+    const QuadMesh before = g.mesh;
+    PatchPull pull;
+    pull.lassos = {&lasso};
+    pull.plan_ops = {0};
+    pull.floor = 1.01;  // the grid's squares: its corners leave less than 1
+    bool asked = false;
+    const InPlaceResult r = work_in_place(j, patch_quads(g.mesh, lasso.quads, opt.radius), {pull}, opt,
+                                          [&](const PatchDelta&, std::size_t) { return asked = true; });
+    EXPECT_FALSE(asked);
+    EXPECT_EQ(r.refused_lassos, 1u);
+    EXPECT_EQ(r.accepted, std::vector<std::uint8_t>{0});
+    EXPECT_EQ(shape(g.mesh), shape(before));
+    EXPECT_EQ(j.mark(), 0u);
+  }
+  PatchCase c;
+  Journal j(c.g.mesh);
+  j.build_line_index();
+  const QuadMesh before = c.g.mesh;
+  // The nodes of the grid's left half may not move: fixed while the patch is worked on, not after.
+  std::vector<std::uint8_t> movable(c.g.mesh.node_capacity(), 1);
+  for (std::size_t i = 0; i < movable.size(); ++i)
+    movable[i] = c.g.mesh.position(Node(static_cast<std::uint32_t>(i))).x() > 6.5 ? 1 : 0;
+  opt.movable = &movable;
+  PatchPull pull;
+  pull.lassos = {&c.lasso};
+  pull.plan_ops = {0};
+  pull.floor = 0;
+  std::size_t fixed_seen = 0;
+  const InPlaceResult r = work_in_place(j, patch_quads(c.g.mesh, c.lasso.quads, opt.radius), {pull, pull}, opt,
+                                        [&](const PatchDelta& d, std::size_t) {
+                                          for (std::size_t i = 0; i < movable.size(); ++i)
+                                            fixed_seen += c.g.mesh.is_fixed(Node(static_cast<std::uint32_t>(i))) ? 1 : 0;
+                                          EXPECT_GT(d.removed, 0u);
+                                          return false;
+                                        });
+  EXPECT_GT(fixed_seen, 0u);
+  EXPECT_EQ(r.held_back, 2u);
+  EXPECT_EQ(r.refused_lassos, 0u);
+  EXPECT_EQ(r.accepted, (std::vector<std::uint8_t>{0, 0}));
+  EXPECT_EQ(shape(c.g.mesh), shape(before));
+  EXPECT_EQ(j.mark(), 0u);
+  for (std::size_t i = 0; i < c.g.mesh.node_capacity(); ++i) EXPECT_FALSE(c.g.mesh.is_fixed(Node(static_cast<std::uint32_t>(i)))) << i;
+}
+
 // One lasso pulled alone in a patch of the quads around it, against `floor`, smoothing two rings.
 PatchResult pull_alone(const Journal& j, const Lasso& lasso, double floor) {
   PatchOptions opt;

@@ -601,15 +601,35 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
     batches.push_back(std::move(batch));
   }
 
+  // What an accepted pull of a tile's cluster counts for (written at `mark`, an edit group).
+  auto count_pull = [&](const std::vector<int>& tile, const PatchDelta& d, std::size_t mark, std::vector<std::uint8_t>& pull_ok) {
+    tally.room[static_cast<std::size_t>(clusters[static_cast<std::size_t>(tile[d.pull])].part)] -= d.removed;
+    pr.group_marks.push_back(mark);
+    pr.lowest_floor = std::min(pr.lowest_floor, d.floor);
+    pull_ok[d.pull] = 1;
+    tally.pulled += d.lassos;
+    tally.removed += d.removed;
+    tally.edge_swaps += d.edge_swaps;
+    tally.face_opens += d.face_opens;
+    tally.templates += d.templates;
+    const Cluster& c = clusters[static_cast<std::size_t>(tile[d.pull])];
+    if (d.lassos == c.pull.lassos.size()) {
+      tally.projected += c.projected_removed;
+      if (d.min_quality < c.projected_quality - 0.05) ++tally.overestimated;
+    }
+  };
+  // A pull that would take its part past goal + tolerance (it removed more than projected) is
+  // held back, with the rest of its patch (it may build on this one).
+  auto room_for = [&](const std::vector<int>& tile, const PatchDelta& d) {
+    return d.removed <= tally.room[static_cast<std::size_t>(clusters[static_cast<std::size_t>(tile[d.pull])].part)];
+  };
   auto write = [&](const std::vector<int>& tile, const PatchResult& res) {
     PatchMap map;
     tally.refused += res.refused_lassos;
     std::vector<std::uint8_t> pull_ok(tile.size(), 0);
     for (const PatchDelta& d : res.deltas) {
       const std::size_t mark = j.mark();
-      std::size_t& room = tally.room[static_cast<std::size_t>(clusters[static_cast<std::size_t>(tile[d.pull])].part)];
-      if (d.removed > room) {
-        // Past the tolerance: held back, with the rest of the patch (it may build on this one).
+      if (!room_for(tile, d)) {
         for (const PatchDelta& e : res.deltas)
           if (&e >= &d) tally.held_back += e.lassos;
         break;
@@ -622,21 +642,20 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
         tally.refused += rest;
         break;
       }
-      room -= d.removed;
-      pr.group_marks.push_back(mark);
-      pr.lowest_floor = std::min(pr.lowest_floor, d.floor);
-      pull_ok[d.pull] = 1;
-      tally.pulled += d.lassos;
-      tally.removed += d.removed;
-      tally.edge_swaps += d.edge_swaps;
-      tally.face_opens += d.face_opens;
-      tally.templates += d.templates;
-      const Cluster& c = clusters[static_cast<std::size_t>(tile[d.pull])];
-      if (d.lassos == c.pull.lassos.size()) {
-        tally.projected += c.projected_removed;
-        if (d.min_quality < c.projected_quality - 0.05) ++tally.overestimated;
-      }
+      count_pull(tile, d, mark, pull_ok);
     }
+    for (std::size_t i = 0; i < tile.size(); ++i) clusters[static_cast<std::size_t>(tile[i])].accepted = pull_ok[i] != 0;
+  };
+  // A big cluster is worked on alone: on the mesh itself, without a copy (work_in_place).
+  auto in_place = [&](const std::vector<int>& tile, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls) {
+    std::vector<std::uint8_t> pull_ok(tile.size(), 0);
+    const InPlaceResult res = work_in_place(j, quads, pulls, popt, [&](const PatchDelta& d, std::size_t mark) {
+      if (!room_for(tile, d)) return false;
+      count_pull(tile, d, mark, pull_ok);
+      return true;
+    });
+    tally.refused += res.refused_lassos;
+    tally.held_back += res.held_back;
     for (std::size_t i = 0; i < tile.size(); ++i) clusters[static_cast<std::size_t>(tile[i])].accepted = pull_ok[i] != 0;
   };
   auto pulls_of = [&](const std::vector<int>& tile, std::vector<Quad>& seeds) {
@@ -651,8 +670,16 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
 
   std::vector<std::vector<int>> deferred;
   StampSet claimed;
-  for (const auto& batch : batches) {
+  for (std::size_t b = 0; b < batches.size(); ++b) {
+    const auto& batch = batches[b];
     const std::size_t n = batch.size();
+    if (b < big.size()) {
+      std::vector<Quad> seeds;
+      const std::vector<PatchPull> pulls = pulls_of(batch[0], seeds);
+      in_place(batch[0], patch_quads(m, seeds, popt.radius), pulls);
+      j.build_line_index();
+      continue;
+    }
     std::vector<std::vector<Quad>> quads(n);
     std::vector<std::vector<PatchPull>> pulls(n);
     parallel_for(n, threads, [&](std::size_t t) {

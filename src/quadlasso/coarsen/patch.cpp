@@ -398,6 +398,118 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
   return res;
 }
 
+InPlaceResult work_in_place(Journal& j, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls,
+                            const PatchOptions& opt, const std::function<bool(const PatchDelta&, std::size_t)>& accept) {
+  QuadMesh& m = j.mesh();
+  InPlaceResult res;
+  res.accepted.assign(pulls.size(), 0);
+  // The patch's nodes the run may not move are kept in place if a stitch merges them, as in a
+  // patch copy (work_patch); only those this call marks are unmarked at the end.
+  std::vector<Node> marked;
+  for (Quad q : quads)
+    for (int k = 0; k < 4; ++k) {
+      const Node v = m.corner(q, k);
+      const bool region = opt.movable == nullptr || v.idx() >= opt.movable->size() || (*opt.movable)[v.idx()] != 0;
+      if (!region && !m.is_fixed(v)) {
+        m.set_fixed(v);
+        marked.push_back(v);
+      }
+    }
+  PullOptions po = opt.pull;
+  po.movable = opt.movable;
+  bool stopped = false;
+  std::vector<Lasso> lassos;
+  for (std::size_t k = 0; k < pulls.size(); ++k) {
+    const PatchPull& pull = pulls[k];
+    if (stopped) {
+      res.held_back += pull.lassos.size();
+      continue;
+    }
+    lassos.clear();
+    for (const Lasso* l : pull.lassos) lassos.push_back(*l);
+    // 1: pulled; 0: refused; -1: accept said no (the patch ends).
+    auto attempt = [&](const std::vector<std::size_t>& which) -> int {
+      for (std::size_t i : which)
+        if (!lasso_defect(m, lassos[i]).empty()) return 0;
+      std::vector<LassoPlan> plans(which.size());
+      for (std::size_t i = 0; i < which.size(); ++i) {
+        const Lasso& l = lassos[which[i]];
+        if (pull.plan_ops[which[i]]) {
+          PlanOptions plan = opt.plan;
+          plan.min_quality = footprint_floor(m, l.quads, pull.floor);
+          if (pull.plan_ops[which[i]] == 2) plan.ops.straighten = true;
+          plans[i] = plan_lasso(j, l, opt.geometry, plan);
+          if (!plans[i].projection.legal) return 0;
+          if (plan.ops.straighten && plans[i].corners_left > 0) return 0;
+        } else {
+          plans[i].lasso = to_rungs(m, l);
+        }
+      }
+      std::vector<const LassoPlan*> ptrs;
+      for (const LassoPlan& pl : plans) ptrs.push_back(&pl);
+      const std::size_t mark = j.mark();
+      const std::size_t quads_at_mark = m.quad_capacity();
+      const PullOutcome out = pull_lassos(j, ptrs, opt.geometry, po);
+      if (!out.ok) return 0;
+      const double floor = std::min(pull.floor, worst_before(j, mark, quads_at_mark));
+      if (out.removed == 0 || out.min_quality < floor - kFloorSlack) {
+        j.undo_to(mark);
+        return 0;
+      }
+      PatchDelta d;
+      d.pull = k;
+      d.lassos = which.size();
+      d.removed = out.removed;
+      d.min_quality = out.min_quality;
+      d.floor = floor;
+      d.valence_repairs = out.valence_repairs;
+      for (const CornerOp& op : out.ops) {
+        if (op.kind == CornerOp::Kind::edge_swap) ++d.edge_swaps;
+        if (op.kind == CornerOp::Kind::face_open) ++d.face_opens;
+        if (op.kind == CornerOp::Kind::template_insertion) ++d.templates;
+      }
+      if (!accept(d, mark)) {
+        j.undo_to(mark);
+        return -1;
+      }
+      res.accepted[k] = 1;
+      return 1;
+    };
+    std::vector<std::size_t> all(lassos.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    std::vector<std::vector<std::size_t>> groups;
+    if (!pull.one_by_one) {
+      const int r = attempt(all);
+      if (r != 0) {
+        if (r < 0) {
+          stopped = true;
+          res.held_back += all.size();
+        }
+        continue;
+      }
+      if (all.size() == 1 || !pull.singly_if_refused) {
+        res.refused_lassos += all.size();
+        continue;
+      }
+    }
+    groups = sharing_groups(lassos);
+    for (const std::vector<std::size_t>& g : groups) {
+      if (stopped) {
+        res.held_back += g.size();
+        continue;
+      }
+      const int r = attempt(g);
+      if (r == 0) res.refused_lassos += g.size();
+      if (r < 0) {
+        stopped = true;
+        res.held_back += g.size();
+      }
+    }
+  }
+  for (Node v : marked) m.set_fixed(v, false);
+  return res;
+}
+
 PatchPlan plan_in_patch(const Journal& j, const Lasso& lasso, int radius, const Geometry* geometry, const PlanOptions& options) {
   const QuadMesh& gm = j.mesh();
   const std::vector<Quad> quads = patch_quads(gm, lasso.quads, radius);

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "quadlasso/coarsen/corner_ops.h"
@@ -116,6 +117,21 @@ std::vector<Quad> patch_quads(const QuadMesh& m, const std::vector<Quad>& seeds,
 //! be built): patches that share no quad may be worked on at the same time.
 PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls,
                        const PatchOptions& options);
+
+//! The pulls of a patch made on the journal's mesh itself instead of a copy (for a cluster worked
+//! on alone: the copy of a big one, its records and its deltas cost as much as the pulls), by
+//! work_patch's rules, except that no rim is frozen. `quads` is the patch (its nodes the run may
+//! not move are kept in place like model points while it is worked on). After each pull that
+//! keeps its floor, `accept(delta, mark)` is asked (the delta without states; `mark`: the
+//! journal's before the pull); false undoes the pull and ends the patch, every pull not yet made
+//! counted in `held_back`. Returns the refusals and accepted flags (`sub` and `deltas` empty).
+struct InPlaceResult {
+  std::size_t refused_lassos = 0;
+  std::size_t held_back = 0;            //!< lassos of the pull accept refused and of those after it
+  std::vector<std::uint8_t> accepted;   //!< per PatchPull: at least one of its lassos was pulled
+};
+InPlaceResult work_in_place(Journal& j, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls,
+                            const PatchOptions& options, const std::function<bool(const PatchDelta&, std::size_t)>& accept);
 
 //! What planning a lasso's corner operations gives, planned on a copy of the quads within
 //! `radius` rings of it (so that many lassos can be planned at once, each on its own copy).
