@@ -123,7 +123,7 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   }
   std::sort(quads.begin(), quads.end());
   quads.erase(std::unique(quads.begin(), quads.end()), quads.end());
-  const CollapsePlan cp = plan_collapse(m, quads, joins, geometry);
+  CollapsePlan cp = plan_collapse(m, quads, joins, geometry);
   if (!cp.ok()) return fail(cp.refusal);
   CommitCheck topo;
   topo.require_positive = false;
@@ -150,6 +150,12 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
     apply_collapse_edits(j, cp);
     if (!tx.commit(allow)) return fail("the stitch would not leave a valid mesh");
   }
+  // From here on the plan is read as its groups' kept nodes only (a lattice's plan across half a
+  // 1M-quad square is about 30 MB).
+  std::vector<Node> keeps;
+  keeps.reserve(cp.groups.size());
+  for (const MergeGroup& g : cp.groups) keeps.push_back(g.keep);
+  cp = CollapsePlan{};
   // Doublets left by the stitch, and the chains their removal leaves (ops/doublet.h).
   std::vector<Node> watched = loose;
   if (!remove_doublets(j, loose, topo, &watched)) return fail("the stitch leaves a doublet");
@@ -161,9 +167,9 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   };
   // The stitched nodes and `smooth_rings` rings of nodes around them, in increasing order.
   std::vector<Node> reach, frontier, next_frontier, nb;
-  for (const MergeGroup& g : cp.groups) {
-    out.stitched.push_back(g.keep);
-    if (!m.is_deleted(g.keep)) frontier.push_back(g.keep);
+  for (Node k : keeps) {
+    out.stitched.push_back(k);
+    if (!m.is_deleted(k)) frontier.push_back(k);
   }
   std::sort(frontier.begin(), frontier.end());
   frontier.erase(std::unique(frontier.begin(), frontier.end()), frontier.end());
@@ -192,9 +198,8 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   // nodes, and nodes that corner operations gave an edge more). Where a face open cannot split it
   // (a node on a curve, or one that may not move), the pull is refused.
   // A face open gives its two edge ends a quad more, so the scan starts again after each split.
-  std::vector<Node> touched;
+  std::vector<Node> touched = keeps;
   std::size_t scanned = mark;  // records before this one have been looked at
-  for (const MergeGroup& g : cp.groups) touched.push_back(g.keep);
   for (int round = 0;; ++round) {
     // The nodes of every quad the pull changed or made (a split adds records: scanned once each).
     const auto& recs = j.records();

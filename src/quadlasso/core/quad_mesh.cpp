@@ -640,6 +640,7 @@ bool QuadMesh::relink(const std::vector<Quad>& quads, const std::vector<Node>& e
     }
     compute_canonical_out(v, h);
   }
+  if (sc.members.capacity() > kKeepScratchUpTo) sc = RelinkScratch{};
   return ok;
 }
 

@@ -151,6 +151,12 @@ class EdgeTable {
   std::size_t mask_ = 0;
 };
 
+//! Scratch reused from call to call keeps its memory; one that a call grew past room for this
+//! many entries is released at the end of that call instead (a lattice of small rings stitched across
+//! half a 1M-quad square made the smoother's, the collapse's and the re-link's scratch about
+//! 140 MB, kept for the rest of the run and alive at once at its peak).
+inline constexpr std::size_t kKeepScratchUpTo = std::size_t{1} << 16;
+
 //! Working memory owned by an object that may be copied: a copy starts with empty scratch of its
 //! own, so two copies used by two threads never share it.
 template <class T>

@@ -46,6 +46,15 @@ bool Journal::relink_batch() {
 }
 
 void Journal::end_batch() {
+  if (touched_.capacity() > kKeepScratchUpTo || touched_nodes_.capacity() > kKeepScratchUpTo) {
+    // A huge batch (a lattice stitched across half a 1M-quad square): its memory goes with it.
+    captured_ = StampSet{};
+    touched_set_ = StampSet{};
+    std::vector<Quad>().swap(touched_);
+    std::vector<Node>().swap(touched_nodes_);
+    *check_scratch_ = CheckScratch{};
+    return;
+  }
   captured_.clear();
   touched_set_.clear();
   touched_.clear();

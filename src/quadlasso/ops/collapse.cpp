@@ -52,9 +52,10 @@ CollapsePlan plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove,
   return plan;
 }
 
-void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,
-                   const Geometry* geometry, CollapsePlan& plan) {
-  thread_local PlanScratch sc;
+namespace {
+
+void plan_collapse_with(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,
+                        const Geometry* geometry, CollapsePlan& plan, PlanScratch& sc) {
   plan.refusal.clear();
   std::size_t n_groups = 0;
   // Groups are filled in place, so their node lists keep their memory from call to call.
@@ -236,6 +237,15 @@ void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std
   }
 }
 
+}  // namespace
+
+void plan_collapse(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,
+                   const Geometry* geometry, CollapsePlan& plan) {
+  thread_local PlanScratch sc;
+  plan_collapse_with(m, remove, joins, geometry, plan, sc);
+  if (sc.nodes.capacity() > kKeepScratchUpTo) sc = PlanScratch{};
+}
+
 bool is_collapse_ok(const QuadMesh& m, const std::vector<Quad>& remove, const std::vector<std::pair<Node, Node>>& joins,
                     const Geometry* geometry, std::string* why) {
   const CollapsePlan plan = plan_collapse(m, remove, joins, geometry);
@@ -325,6 +335,13 @@ void apply_collapse_edits(Journal& j, const CollapsePlan& plan) {
   for (const MergeGroup& g : plan.groups) {
     if (m.position(g.keep) != g.target) j.move_node(g.keep, g.target);
     if (m.classification(g.keep) != g.cls) j.set_class(g.keep, g.cls);
+  }
+  if (affected.capacity() > kKeepScratchUpTo || lines.capacity() > kKeepScratchUpTo) {
+    to_keep = StampMap<Node>{};
+    std::vector<Quad>().swap(affected);
+    std::vector<Quad>().swap(fan);
+    std::vector<Line>().swap(lines);
+    std::vector<std::pair<std::uint64_t, Line>>().swap(line_keys);
   }
 }
 

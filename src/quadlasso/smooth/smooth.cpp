@@ -112,6 +112,7 @@ bool knows_curve(const Geometry& g, int curve, const Vec3& p, double h) {
 
 class Smoother {
  public:
+  std::size_t capacity() const { return nodes_.capacity(); }  // free nodes it has room for
   // One per thread, reused from call to call so that its arrays keep their memory.
   void reset(const QuadMesh& m, const Geometry* g, const SmoothOptions& o) {
     m_ = &m;
@@ -661,6 +662,7 @@ SmoothReport smooth_nodes(Journal& j, const std::vector<Node>& free_nodes, const
   s.run(report);
   s.stats(true, report.min_after, report.inverted_after);
   s.write(j, report);
+  if (s.capacity() > kKeepScratchUpTo) s = Smoother{};
   return report;
 }
 
