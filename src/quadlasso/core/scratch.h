@@ -153,8 +153,8 @@ class EdgeTable {
 
 //! Scratch reused from call to call keeps its memory; one that a call grew past room for this
 //! many entries is released at the end of that call instead (a lattice of small rings stitched across
-//! half a 1M-quad square made the smoother's, the collapse's and the re-link's scratch about
-//! 140 MB, kept for the rest of the run and alive at once at its peak).
+//! half a 1M-quad square left the smoother's, the collapse's and the re-link's scratch kept for the
+//! rest of the run and alive at once at its peak: 66 MB of it).
 inline constexpr std::size_t kKeepScratchUpTo = std::size_t{1} << 16;
 
 //! Working memory owned by an object that may be copied: a copy starts with empty scratch of its
