@@ -214,6 +214,18 @@ std::multiset<std::array<double, 8>> shape(const QuadMesh& m) {
   return out;
 }
 
+// The outer ring of a 20 x 20 grid's middle 6 x 6 block (a concentric lasso of 20 quads).
+Lasso block_ring(const test::Grid& g) {
+  std::vector<std::uint8_t> region(g.mesh.quad_capacity(), 0);
+  for (Quad q : block(g, 7, 7, 13, 13)) region[q.idx()] = 1;
+  CandidateOptions co;
+  co.small_rings = false;
+  Lasso lasso;
+  for (Lasso& l : candidate_lassos(g.mesh, region, co))
+    if (l.closed && l.size() == 20) lasso = l;
+  return lasso;
+}
+
 // A concentric lasso of a 20 x 20 grid's middle block, with the grid jittered so that smoothing
 // has work to do.
 struct PatchCase {
@@ -227,12 +239,7 @@ struct PatchCase {
         const Node v = g.node(i, j);
         g.mesh.raw_set_position(v, g.mesh.position(v) + Vec3(d(rng), d(rng), 0));
       }
-    std::vector<std::uint8_t> region(g.mesh.quad_capacity(), 0);
-    for (Quad q : block(g, 7, 7, 13, 13)) region[q.idx()] = 1;
-    CandidateOptions co;
-    co.small_rings = false;
-    for (Lasso& l : candidate_lassos(g.mesh, region, co))
-      if (l.closed && l.size() == 20) lasso = l;  // the outer ring of the 6 x 6 block
+    lasso = block_ring(g);
   }
 };
 
@@ -326,13 +333,7 @@ TEST(Patch, InPlaceARefusedOrHeldBackPullLeavesTheMeshAsItWas) {
   opt.pull.smooth_rings = 2;
   {
     test::Grid g = test::make_grid(20, 20);
-    std::vector<std::uint8_t> region(g.mesh.quad_capacity(), 0);
-    for (Quad q : block(g, 7, 7, 13, 13)) region[q.idx()] = 1;
-    CandidateOptions co;
-    co.small_rings = false;
-    Lasso lasso;
-    for (Lasso& l : candidate_lassos(g.mesh, region, co))
-      if (l.closed && l.size() == 20) lasso = l;
+    const Lasso lasso = block_ring(g);
     ASSERT_EQ(lasso.size(), 20u);
     Journal j(g.mesh);
     j.build_line_index();
@@ -395,13 +396,7 @@ TEST(Patch, APullLeavingLessThanItsFloorIsRefusedAndNothingIsWritten) {
   // On a grid of squares the ring's corners leave less than 1, the worst its footprint had: with
   // --min-quality above 1, the relative floor is 1, and the pull is refused.
   test::Grid g = test::make_grid(20, 20);
-  std::vector<std::uint8_t> region(g.mesh.quad_capacity(), 0);
-  for (Quad q : block(g, 7, 7, 13, 13)) region[q.idx()] = 1;
-  CandidateOptions co;
-  co.small_rings = false;
-  Lasso lasso;
-  for (Lasso& l : candidate_lassos(g.mesh, region, co))
-    if (l.closed && l.size() == 20) lasso = l;
+  const Lasso lasso = block_ring(g);
   ASSERT_EQ(lasso.size(), 20u);
   Journal j(g.mesh);
   j.build_line_index();

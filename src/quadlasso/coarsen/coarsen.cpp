@@ -677,7 +677,6 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
       std::vector<Quad> seeds;
       const std::vector<PatchPull> pulls = pulls_of(batch[0], seeds);
       in_place(batch[0], patch_quads(m, seeds, popt.radius), pulls);
-      j.build_line_index();
       continue;
     }
     std::vector<std::vector<Quad>> quads(n);

@@ -82,7 +82,7 @@ bool touches_frozen(const Journal& j, std::size_t mark, const SubMesh& sub) {
 }
 
 // The net change since `mark`: every entity a record names, in its state now.
-PatchDelta capture(const Journal& j, std::size_t mark) {
+void capture(const Journal& j, std::size_t mark, PatchDelta& d) {
   const QuadMesh& m = j.mesh();
   thread_local StampSet seen_nodes, seen_quads, seen_lines;
   seen_nodes.clear();
@@ -114,7 +114,6 @@ PatchDelta capture(const Journal& j, std::size_t mark) {
   std::sort(nodes.begin(), nodes.end());
   std::sort(quads.begin(), quads.end());
   std::sort(lines.begin(), lines.end());
-  PatchDelta d;
   // Exactly as long as needed: a big cluster's delta holds a node state for every node it moved
   // until it is written (a growing vector would keep up to twice that).
   d.nodes.reserve(nodes.size());
@@ -151,7 +150,6 @@ PatchDelta capture(const Journal& j, std::size_t mark) {
     }
     d.lines.push_back(s);
   }
-  return d;
 }
 
 }  // namespace
@@ -289,6 +287,121 @@ std::vector<std::vector<std::size_t>> sharing_groups(const std::vector<Lasso>& l
   return groups;
 }
 
+namespace {
+
+// The pulls of a patch by work_patch's rules, on journal `j` (a patch's copy, or the mesh itself:
+// work_in_place). `lassos_of(k, out)` puts pull k's lassos into `out` in j's numbering (false:
+// the pull is refused). Each lasso must still be a loop of the mesh as it is; those planned with
+// operations get them; the lassos of a pull are pulled together, else (`singly_if_refused`, or
+// `one_by_one`) group by group of lassos that share a quad. A pull that removes nothing, leaves
+// less than its floor or touches `frozen`'s rim (when given) is undone. After each other pull,
+// `keep(delta, mark)` gets its figures (`mark`: the journal's before it); false undoes it and
+// ends the patch, every lasso not yet pulled counted as held back.
+template <class LassosOf, class Keep>
+void make_pulls(Journal& j, const SubMesh* frozen, const std::vector<PatchPull>& pulls, const PatchOptions& opt,
+                const PullOptions& po, const LassosOf& lassos_of, const Keep& keep, std::size_t& refused,
+                std::size_t& held_back, std::vector<std::uint8_t>& accepted) {
+  const QuadMesh& m = j.mesh();
+  accepted.assign(pulls.size(), 0);
+  bool stopped = false;
+  std::vector<Lasso> lassos;
+  for (std::size_t k = 0; k < pulls.size(); ++k) {
+    const PatchPull& pull = pulls[k];
+    if (stopped) {
+      held_back += pull.lassos.size();
+      continue;
+    }
+    if (!lassos_of(k, lassos)) {
+      refused += pull.lassos.size();
+      continue;
+    }
+    // 1: pulled; 0: refused; -1: `keep` said no (the patch ends).
+    auto attempt = [&](const std::vector<std::size_t>& which) -> int {
+      // A lasso is a loop of half-edges found on the mesh as it was at the start of the pass.
+      // Pulls written since (earlier pulls of this patch, or of patches written before it) may
+      // have changed its quads: a doublet removed at the end of a chain gives its quad new
+      // corners, and the loop's half-edges then name other edges (one such loop turned back on
+      // itself, and its stitch opened a hole in the mesh). Such a lasso is refused; a later pass
+      // finds it again on the mesh as it is.
+      for (std::size_t i : which)
+        if (!lasso_defect(m, lassos[i]).empty()) return 0;
+      std::vector<LassoPlan> plans(which.size());
+      for (std::size_t i = 0; i < which.size(); ++i) {
+        const Lasso& l = lassos[which[i]];
+        if (pull.plan_ops[which[i]]) {
+          // Operations where the plain stitch falls short of the lasso's own floor (as planned
+          // for the selection: coarsen.cpp).
+          PlanOptions plan = opt.plan;
+          plan.min_quality = footprint_floor(m, l.quads, pull.floor);
+          if (pull.plan_ops[which[i]] == 2) plan.ops.straighten = true;
+          plans[i] = plan_lasso(j, l, opt.geometry, plan);
+          if (!plans[i].projection.legal) return 0;
+          if (plan.ops.straighten && plans[i].corners_left > 0) return 0;
+        } else {
+          plans[i].lasso = to_rungs(m, l);
+        }
+      }
+      std::vector<const LassoPlan*> ptrs;
+      for (const LassoPlan& pl : plans) ptrs.push_back(&pl);
+      const std::size_t mark = j.mark();
+      const std::size_t quads_at_mark = m.quad_capacity();
+      const PullOutcome out = pull_lassos(j, ptrs, opt.geometry, po);
+      if (!out.ok) return 0;
+      // A pull whose operations add as many quads as it removes is no coarsening; one that leaves
+      // its footprint worse than both the quality asked and the footprint's own worst is refused.
+      const double floor = std::min(pull.floor, worst_before(j, mark, quads_at_mark));
+      if (out.removed == 0 || out.min_quality < floor - kFloorSlack || (frozen != nullptr && touches_frozen(j, mark, *frozen))) {
+        j.undo_to(mark);
+        return 0;
+      }
+      PatchDelta d;
+      d.pull = k;
+      d.lassos = which.size();
+      d.removed = out.removed;
+      d.min_quality = out.min_quality;
+      d.floor = floor;
+      d.valence_repairs = out.valence_repairs;
+      for (const CornerOp& op : out.ops) {
+        if (op.kind == CornerOp::Kind::edge_swap) ++d.edge_swaps;
+        if (op.kind == CornerOp::Kind::face_open) ++d.face_opens;
+        if (op.kind == CornerOp::Kind::template_insertion) ++d.templates;
+      }
+      if (!keep(d, mark)) {
+        j.undo_to(mark);
+        return -1;
+      }
+      accepted[k] = 1;
+      return 1;
+    };
+    // What a group's attempt gave, counted: false when the patch ends.
+    auto tally = [&](int r, std::size_t n) {
+      if (r == 0) refused += n;
+      if (r < 0) {
+        stopped = true;
+        held_back += n;
+      }
+      return r >= 0;
+    };
+    std::vector<std::size_t> all(lassos.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    if (!pull.one_by_one) {
+      const int r = attempt(all);
+      if (r != 0 || all.size() == 1 || !pull.singly_if_refused) {
+        tally(r, all.size());
+        continue;
+      }
+    }
+    // One by one, except lassos that share a quad (a corner quad two lassos share is gone after
+    // the first pull: they only stitch together).
+    for (const std::vector<std::size_t>& g : sharing_groups(lassos)) {
+      if (stopped) held_back += g.size();
+      else tally(attempt(g), g.size());
+    }
+  }
+}
+
+}  // namespace
+
 PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls,
                        const PatchOptions& opt) {
   const QuadMesh& gm = j.mesh();
@@ -316,85 +429,21 @@ PatchResult work_patch(const Journal& j, const std::vector<Quad>& quads, const s
   Journal lj(lm);
   PullOptions po = opt.pull;
   po.movable = &movable;  // nodes made in the patch lie beyond its end: they may move
-  res.accepted.assign(pulls.size(), 0);
-  std::vector<Lasso> local_lassos;
-  for (std::size_t k = 0; k < pulls.size(); ++k) {
-    const PatchPull& pull = pulls[k];
-    local_lassos.assign(pull.lassos.size(), Lasso{});
-    bool mapped = true;
-    for (std::size_t i = 0; i < pull.lassos.size(); ++i) mapped = mapped && to_local(local, *pull.lassos[i], local_lassos[i]);
-    if (!mapped) {
-      res.refused_lassos += pull.lassos.size();
-      continue;
-    }
-    auto attempt = [&](const std::vector<std::size_t>& which) {
-      // A lasso is a loop of half-edges found on the mesh as it was at the start of the pass.
-      // Pulls written since (earlier pulls of this patch, or of patches written before it) may
-      // have changed its quads: a doublet removed at the end of a chain gives its quad new
-      // corners, and the loop's half-edges then name other edges (one such loop turned back on
-      // itself, and its stitch opened a hole in the mesh). Such a lasso is refused; a later pass
-      // finds it again on the mesh as it is.
-      for (std::size_t i : which)
-        if (!lasso_defect(lm, local_lassos[i]).empty()) return false;
-      std::vector<LassoPlan> plans(which.size());
-      for (std::size_t i = 0; i < which.size(); ++i) {
-        const Lasso& l = local_lassos[which[i]];
-        if (pull.plan_ops[which[i]]) {
-          // Operations where the plain stitch falls short of the lasso's own floor (as planned
-          // for the selection: coarsen.cpp).
-          PlanOptions plan = opt.plan;
-          plan.min_quality = footprint_floor(lm, l.quads, pull.floor);
-          if (pull.plan_ops[which[i]] == 2) plan.ops.straighten = true;
-          plans[i] = plan_lasso(lj, l, opt.geometry, plan);
-          if (!plans[i].projection.legal) return false;
-          if (plan.ops.straighten && plans[i].corners_left > 0) return false;
-        } else {
-          plans[i].lasso = to_rungs(lm, l);
-        }
-      }
-      std::vector<const LassoPlan*> ptrs;
-      for (const LassoPlan& p : plans) ptrs.push_back(&p);
-      const std::size_t mark = lj.mark();
-      const std::size_t quads_at_mark = lm.quad_capacity();
-      const PullOutcome out = pull_lassos(lj, ptrs, opt.geometry, po);
-      if (!out.ok) return false;
-      // A pull whose operations add as many quads as it removes is no coarsening; one that leaves
-      // its footprint worse than both the quality asked and the footprint's own worst is refused.
-      const double floor = std::min(pull.floor, worst_before(lj, mark, quads_at_mark));
-      if (out.removed == 0 || out.min_quality < floor - kFloorSlack || touches_frozen(lj, mark, res.sub)) {
-        lj.undo_to(mark);
-        return false;
-      }
-      PatchDelta d = capture(lj, mark);
-      d.pull = k;
-      d.lassos = which.size();
-      d.removed = out.removed;
-      d.min_quality = out.min_quality;
-      d.floor = floor;
-      d.valence_repairs = out.valence_repairs;
-      for (const CornerOp& op : out.ops) {
-        if (op.kind == CornerOp::Kind::edge_swap) ++d.edge_swaps;
-        if (op.kind == CornerOp::Kind::face_open) ++d.face_opens;
-        if (op.kind == CornerOp::Kind::template_insertion) ++d.templates;
-      }
-      res.deltas.push_back(std::move(d));
-      res.accepted[k] = 1;
-      return true;
-    };
-    std::vector<std::size_t> all(pull.lassos.size());
-    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    if (!pull.one_by_one) {
-      if (attempt(all)) continue;
-      if (all.size() == 1 || !pull.singly_if_refused) {
-        res.refused_lassos += all.size();
-        continue;
-      }
-    }
-    // One by one, except lassos that share a quad (a corner quad two lassos share is gone after
-    // the first pull: they only stitch together).
-    for (const std::vector<std::size_t>& g : sharing_groups(local_lassos))
-      if (!attempt(g)) res.refused_lassos += g.size();
-  }
+  std::size_t held_back = 0;  // (nothing is: every pull that keeps its floor is kept)
+  make_pulls(
+      lj, &res.sub, pulls, opt, po,
+      [&](std::size_t k, std::vector<Lasso>& out) {
+        out.assign(pulls[k].lassos.size(), Lasso{});
+        for (std::size_t i = 0; i < out.size(); ++i)
+          if (!to_local(local, *pulls[k].lassos[i], out[i])) return false;
+        return true;
+      },
+      [&](PatchDelta& d, std::size_t mark) {
+        capture(lj, mark, d);
+        res.deltas.push_back(std::move(d));
+        return true;
+      },
+      res.refused_lassos, held_back, res.accepted);
   return res;
 }
 
@@ -402,7 +451,6 @@ InPlaceResult work_in_place(Journal& j, const std::vector<Quad>& quads, const st
                             const PatchOptions& opt, const std::function<bool(const PatchDelta&, std::size_t)>& accept) {
   QuadMesh& m = j.mesh();
   InPlaceResult res;
-  res.accepted.assign(pulls.size(), 0);
   // The patch's nodes the run may not move are kept in place if a stitch merges them, as in a
   // patch copy (work_patch); only those this call marks are unmarked at the end.
   std::vector<Node> marked;
@@ -417,95 +465,15 @@ InPlaceResult work_in_place(Journal& j, const std::vector<Quad>& quads, const st
     }
   PullOptions po = opt.pull;
   po.movable = opt.movable;
-  bool stopped = false;
-  std::vector<Lasso> lassos;
-  for (std::size_t k = 0; k < pulls.size(); ++k) {
-    const PatchPull& pull = pulls[k];
-    if (stopped) {
-      res.held_back += pull.lassos.size();
-      continue;
-    }
-    lassos.clear();
-    for (const Lasso* l : pull.lassos) lassos.push_back(*l);
-    // 1: pulled; 0: refused; -1: accept said no (the patch ends).
-    auto attempt = [&](const std::vector<std::size_t>& which) -> int {
-      for (std::size_t i : which)
-        if (!lasso_defect(m, lassos[i]).empty()) return 0;
-      std::vector<LassoPlan> plans(which.size());
-      for (std::size_t i = 0; i < which.size(); ++i) {
-        const Lasso& l = lassos[which[i]];
-        if (pull.plan_ops[which[i]]) {
-          PlanOptions plan = opt.plan;
-          plan.min_quality = footprint_floor(m, l.quads, pull.floor);
-          if (pull.plan_ops[which[i]] == 2) plan.ops.straighten = true;
-          plans[i] = plan_lasso(j, l, opt.geometry, plan);
-          if (!plans[i].projection.legal) return 0;
-          if (plan.ops.straighten && plans[i].corners_left > 0) return 0;
-        } else {
-          plans[i].lasso = to_rungs(m, l);
-        }
-      }
-      std::vector<const LassoPlan*> ptrs;
-      for (const LassoPlan& pl : plans) ptrs.push_back(&pl);
-      const std::size_t mark = j.mark();
-      const std::size_t quads_at_mark = m.quad_capacity();
-      const PullOutcome out = pull_lassos(j, ptrs, opt.geometry, po);
-      if (!out.ok) return 0;
-      const double floor = std::min(pull.floor, worst_before(j, mark, quads_at_mark));
-      if (out.removed == 0 || out.min_quality < floor - kFloorSlack) {
-        j.undo_to(mark);
-        return 0;
-      }
-      PatchDelta d;
-      d.pull = k;
-      d.lassos = which.size();
-      d.removed = out.removed;
-      d.min_quality = out.min_quality;
-      d.floor = floor;
-      d.valence_repairs = out.valence_repairs;
-      for (const CornerOp& op : out.ops) {
-        if (op.kind == CornerOp::Kind::edge_swap) ++d.edge_swaps;
-        if (op.kind == CornerOp::Kind::face_open) ++d.face_opens;
-        if (op.kind == CornerOp::Kind::template_insertion) ++d.templates;
-      }
-      if (!accept(d, mark)) {
-        j.undo_to(mark);
-        return -1;
-      }
-      res.accepted[k] = 1;
-      return 1;
-    };
-    std::vector<std::size_t> all(lassos.size());
-    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    std::vector<std::vector<std::size_t>> groups;
-    if (!pull.one_by_one) {
-      const int r = attempt(all);
-      if (r != 0) {
-        if (r < 0) {
-          stopped = true;
-          res.held_back += all.size();
-        }
-        continue;
-      }
-      if (all.size() == 1 || !pull.singly_if_refused) {
-        res.refused_lassos += all.size();
-        continue;
-      }
-    }
-    groups = sharing_groups(lassos);
-    for (const std::vector<std::size_t>& g : groups) {
-      if (stopped) {
-        res.held_back += g.size();
-        continue;
-      }
-      const int r = attempt(g);
-      if (r == 0) res.refused_lassos += g.size();
-      if (r < 0) {
-        stopped = true;
-        res.held_back += g.size();
-      }
-    }
-  }
+  make_pulls(
+      j, nullptr, pulls, opt, po,
+      [&](std::size_t k, std::vector<Lasso>& out) {
+        out.clear();
+        for (const Lasso* l : pulls[k].lassos) out.push_back(*l);
+        return true;
+      },
+      [&](const PatchDelta& d, std::size_t mark) { return accept(d, mark); }, res.refused_lassos, res.held_back,
+      res.accepted);
   for (Node v : marked) m.set_fixed(v, false);
   return res;
 }
