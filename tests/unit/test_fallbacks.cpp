@@ -1,14 +1,17 @@
 // Where lassos run dry (issue: reach): single chords as candidates of the same selection
-// (coarsen/lasso.h region_chords), and the projection of a chord's collapse (coarsen/projection.h),
-// on grids and an annulus built in code.
+// (coarsen/lasso.h region_chords), the projection of a chord's collapse (coarsen/projection.h),
+// and two-ring-wide lassos (two concentric layers pulled as one stitch), on grids and an annulus
+// built in code.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 
 #include "quadlasso/coarsen/coarsen.h"
 #include "quadlasso/coarsen/lasso.h"
 #include "quadlasso/coarsen/projection.h"
+#include "quadlasso/coarsen/pull.h"
 #include "quadlasso/core/geometry.h"
 #include "quadlasso/core/quality.h"
 #include "quadlasso/core/validity.h"
@@ -236,4 +239,117 @@ TEST(LassoOrigin, SpellsOutHowEachLassoWasFound) {
   }
   EXPECT_EQ(LassoOrigin{}.text(), "");
   EXPECT_FALSE(LassoOrigin{}.is_border());
+}
+
+namespace {
+
+// The valences of a mesh's live nodes, counted.
+std::map<int, int> valences(const QuadMesh& m) {
+  std::map<int, int> h;
+  for (std::size_t i = 0; i < m.node_capacity(); ++i)
+    if (!m.is_deleted(Node(static_cast<std::uint32_t>(i)))) ++h[m.valence(Node(static_cast<std::uint32_t>(i)))];
+  return h;
+}
+
+// The concentric lassos of depth 0 and 1 of the 8 x 8 box of quads (2..9)^2 in a 12 x 12 grid.
+std::pair<Lasso, Lasso> box_layers(const test::Grid& g) {
+  const Members s = members_of(g.mesh, [&](Quad q) {
+    const int i = static_cast<int>(q.idx()) % 12, j = static_cast<int>(q.idx()) / 12;
+    return i >= 2 && i <= 9 && j >= 2 && j <= 9;
+  });
+  CandidateOptions co;
+  co.small_rings = false;
+  Lasso outer, inner;
+  for (Lasso& l : candidate_lassos(g.mesh, s.set(), co)) {
+    if (l.origin.kind != LassoOrigin::Kind::concentric) continue;
+    if (l.origin.at == 0) outer = std::move(l);
+    else if (l.origin.at == 1) inner = std::move(l);
+  }
+  return {std::move(outer), std::move(inner)};
+}
+
+}  // namespace
+
+TEST(TwoRingWideLasso, PulledAsOneStitchItIsItsOuterRingPulledAndThenItsInner) {
+  // The box's border ring (28 quads) and the ring inside it (20 quads): pulled as one stitch they
+  // remove 48 quads and leave the box's inner 4 x 4 block, with each corner a block of two by two
+  // quads gone; the outer ring pulled and then the inner (traced again on the mesh the first pull
+  // left) gives the same quads and the same valences. No smoothing, so that nothing but the stitch
+  // is compared.
+  PullOptions po;
+  po.smooth_iterations = 0;
+  test::Grid together = test::make_grid(12, 12);
+  const auto [outer, inner] = box_layers(together);
+  ASSERT_EQ(outer.size(), 28u);
+  ASSERT_EQ(inner.size(), 20u);
+  Journal jt(together.mesh);
+  LassoPlan a, b;
+  a.lasso = to_rungs(together.mesh, outer);
+  b.lasso = to_rungs(together.mesh, inner);
+  const PullOutcome both = pull_lassos(jt, {&a, &b}, nullptr, po);
+  ASSERT_TRUE(both.ok) << both.why;
+  EXPECT_EQ(both.removed, 48u);
+  EXPECT_EQ(together.mesh.n_quads(), 144u - 48u);
+  EXPECT_TRUE(check_validity(together.mesh).ok());
+
+  test::Grid apart = test::make_grid(12, 12);
+  const auto [outer2, inner2] = box_layers(apart);
+  Journal ja(apart.mesh);
+  LassoPlan first;
+  first.lasso = to_rungs(apart.mesh, outer2);
+  const PullOutcome one = pull_lassos(ja, {&first}, nullptr, po);
+  ASSERT_TRUE(one.ok) << one.why;
+  EXPECT_EQ(one.removed, 28u);
+  LassoPlan second;
+  second.lasso = to_rungs(apart.mesh, inner2);  // the same quads, on the mesh the first pull left
+  const PullOutcome two = pull_lassos(ja, {&second}, nullptr, po);
+  ASSERT_TRUE(two.ok) << two.why;
+  EXPECT_EQ(one.removed + two.removed, both.removed);
+  EXPECT_EQ(valences(apart.mesh), valences(together.mesh));
+  std::vector<std::uint32_t> qa, qt;
+  for (std::size_t i = 0; i < 144; ++i) {
+    if (!apart.mesh.is_deleted(Quad(static_cast<std::uint32_t>(i)))) qa.push_back(static_cast<std::uint32_t>(i));
+    if (!together.mesh.is_deleted(Quad(static_cast<std::uint32_t>(i)))) qt.push_back(static_cast<std::uint32_t>(i));
+  }
+  EXPECT_EQ(qa, qt);
+}
+
+TEST(Coarsen, ATwoRingWideLassoCoarsensWhereNeitherOfItsRingsKeepsTheFloorAlone) {
+  // A 12 x 12 box of a 20 x 20 grid at --min-quality 0.84: a single ring's corner leaves quads at
+  // 0.80-0.82 once smoothed (projected), so every concentric lasso and every small ring alone falls
+  // short, and the uncertain pulls tried are refused; the box's third and fourth layers (20 and 12
+  // quads) as one two-ring-wide lasso keep 0.85 at their corners, are offered as certain, and
+  // pulled, and the run reaches its goal. With --min-quality 0.3 every ring keeps its floor alone
+  // and no band is offered.
+  auto box = [](const test::Grid& g) {
+    Region r;
+    r.in.assign(g.mesh.quad_capacity(), 0);
+    for (int j = 4; j < 16; ++j)
+      for (int i = 4; i < 16; ++i) r.in[g.quad(i, j).idx()] = 1;
+    return r;
+  };
+  {
+    test::Grid g = test::make_grid(20, 20);
+    CoarsenOptions opt;
+    opt.min_quality = 0.84;
+    const CoarsenReport rep = coarsen(g.mesh, box(g), opt);
+    std::size_t bands = 0, pulled = 0;
+    for (const PassReport& p : rep.passes) {
+      bands += p.bands;
+      pulled += p.bands_pulled;
+    }
+    EXPECT_GT(bands, 0u);
+    EXPECT_GE(pulled, 1u);
+    // 68 of 72 +- 7; without the bands the run stops at 31, "no feasible lasso is left".
+    EXPECT_TRUE(rep.reached) << rep.removed << " removed";
+    EXPECT_TRUE(check_validity(g.mesh).ok());
+    EXPECT_GE(summarize_quality(g.mesh).min_scaled_jacobian, 0.84);
+  }
+  {
+    test::Grid g = test::make_grid(20, 20);
+    CoarsenOptions opt;
+    const CoarsenReport rep = coarsen(g.mesh, box(g), opt);
+    EXPECT_TRUE(rep.reached);
+    for (const PassReport& p : rep.passes) EXPECT_EQ(p.bands, 0u) << "pass " << p.pass;
+  }
 }

@@ -74,6 +74,7 @@ struct Candidate {
   int lasso_at(std::size_t k) const { return lattice.empty() ? lasso : lattice[k]; }
   std::uint8_t op_at(std::size_t) const { return lattice.empty() ? op : std::uint8_t{0}; }
   bool has_ops = false;
+  bool band = false;  //!< `lattice` is a two-ring-wide lasso: two concentric layers' lassos
   std::vector<std::pair<std::uint32_t, Edge>> edges;  //!< (quad, edge), sorted; freed once the conflicts are found
   std::vector<std::uint32_t> quads;                   //!< the quads of `edges`, sorted, once each
   std::vector<std::uint32_t> nodes;                   //!< corners of those quads, sorted, once each
@@ -964,6 +965,52 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     if (pl.lasso.family >= 0 && pl.plain_ok) families[{pl.part, pl.lasso.family}].push_back(static_cast<int>(i));
   }
   for (const auto& [key, members] : families) n_cands += members.size() >= 2 ? 1 : 0;  // each lattice whole
+  // Two-ring-wide lassos (section 4's lassos two quads wide): a concentric layer's lasso and a lasso
+  // of the next layer inside it that touches it, pulled as one stitch, offered where either of the
+  // two cannot keep its floor alone. The stitch is the outer's pull and then the inner's, whose
+  // corners meet the outer's stitched nodes: each corner becomes a block of two by two quads
+  // instead of one quad turning, and the quad a single ring's corner leaves flat is not made.
+  // (Plain rings that keep their floors alone are left to the selection as they are: pulled
+  // side by side they conflict, and one pass pulls every other layer.)
+  std::vector<std::pair<int, int>> bands;  // (outer, inner) lassos
+  if (!adaptive) {
+    std::map<std::pair<int, std::size_t>, std::vector<int>> layer;  // (part, depth) -> lassos
+    for (std::size_t i = 0; i < first_chord; ++i) {
+      const PassLasso& pl = lassos[i];
+      if (pl.lasso.origin.kind == LassoOrigin::Kind::concentric && pl.plain_legal) layer[{pl.part, pl.lasso.origin.at}].push_back(static_cast<int>(i));
+    }
+    auto alone = [&](const PassLasso& pl) { return pl.plain_ok && pl.plain_quality >= pl.floor - kFloorSlack; };
+    std::map<int, std::vector<std::uint32_t>> nodes_of;  // sorted node indices of a layer's lasso
+    auto nodes = [&](int i) -> const std::vector<std::uint32_t>& {
+      auto [it, fresh] = nodes_of.try_emplace(i);
+      if (fresh) {
+        for (Quad q : lassos[static_cast<std::size_t>(i)].lasso.quads)
+          for (int k = 0; k < 4; ++k) it->second.push_back(m.corner(q, k).idx());
+        std::sort(it->second.begin(), it->second.end());
+        it->second.erase(std::unique(it->second.begin(), it->second.end()), it->second.end());
+      }
+      return it->second;
+    };
+    auto touch = [&](int a, int b) {
+      const auto& na = nodes(a);
+      const auto& nb = nodes(b);
+      for (std::size_t x = 0, y = 0; x < na.size() && y < nb.size();) {
+        if (na[x] == nb[y]) return true;
+        if (na[x] < nb[y]) ++x;
+        else ++y;
+      }
+      return false;
+    };
+    for (const auto& [key, outer] : layer) {
+      const auto inner = layer.find({key.first, key.second + 1});
+      if (inner == layer.end()) continue;
+      for (int a : outer)
+        for (int b : inner->second)
+          if ((!alone(lassos[static_cast<std::size_t>(a)]) || !alone(lassos[static_cast<std::size_t>(b)])) && touch(a, b))
+            bands.emplace_back(a, b);
+    }
+  }
+  n_cands += bands.size();
   // What it holds at most, and nearly exactly (a lattice whose projection falls short is left
   // out): no doubling. Counting a lattice per two rings, as before, reserved twice what the
   // frontal plates' passes hold (6 MB of the 148k-quad plate's heap).
@@ -1020,6 +1067,36 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
     cands.push_back(std::move(c));
     cand_part.push_back(fam_part[f]);
   }
+  std::vector<Projection> band_proj(bands.size());
+  parallel_for(bands.size(), threads, [&](std::size_t k) {
+    std::vector<Quad> quads;
+    std::vector<std::pair<Node, Node>> joins;
+    for (int i : {bands[k].first, bands[k].second}) {
+      const Lasso& l = lassos[static_cast<std::size_t>(i)].lasso;
+      quads.insert(quads.end(), l.quads.begin(), l.quads.end());
+      const auto js = l.joins(m);
+      joins.insert(joins.end(), js.begin(), js.end());
+    }
+    band_proj[k] = project_pull(m, quads, joins, geometry, po.projection);
+  });
+  for (std::size_t k = 0; k < bands.size(); ++k) {
+    const Projection& pj = band_proj[k];
+    const std::size_t removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
+    const double band_floor = std::min(lassos[static_cast<std::size_t>(bands[k].first)].floor,
+                                       lassos[static_cast<std::size_t>(bands[k].second)].floor);
+    if (!pj.legal || removed == 0 || pj.min_quality < band_floor - kFloorSlack) continue;  // offered when certain
+    Candidate c;
+    c.lattice = {bands[k].first, bands[k].second};
+    c.band = true;
+    c.removed = removed;
+    c.quality = pj.min_quality;
+    c.floor = band_floor;
+    c.min_quality = rank(c.quality, c.floor);
+    cands.push_back(std::move(c));
+    cand_part.push_back(lassos[static_cast<std::size_t>(bands[k].first)].part);
+    ++pr.bands;
+  }
+  std::vector<Projection>().swap(band_proj);
   parallel_for(cands.size(), threads, [&](std::size_t i) {
     for (std::size_t k = 0; k < cands[i].size(); ++k)
       add_shape(m, cands[i], to_rungs(m, lasso_at(static_cast<std::size_t>(cands[i].lasso_at(k))).lasso));
@@ -1201,7 +1278,8 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       if (c.accepted)
         for (int i : c.candidates) {
           const Candidate& k = cands[static_cast<std::size_t>(i)];
-          if (k.op_at(0) == 2) ++pr.straightened_pulled;
+          if (k.band) ++pr.bands_pulled;
+          else if (k.op_at(0) == 2) ++pr.straightened_pulled;
           else if (static_cast<std::size_t>(k.lasso_at(0)) >= first_chord) ++pr.chords_pulled;
         }
   };

@@ -100,6 +100,9 @@ struct PassReport {
   std::size_t straightened = 0;
   //! Of those, the ones pulled (in accepted pulls).
   std::size_t chords_pulled = 0, straightened_pulled = 0;
+  //! Two-ring-wide lassos offered (two concentric layers pulled as one stitch, where one of them
+  //! cannot keep its floor alone; counted in `feasible`), and those pulled.
+  std::size_t bands = 0, bands_pulled = 0;
   //! How the projection compared with the real pulls: quads the pulled lassos were projected to
   //! remove (to compare with `removed`), and pulls that left a quality more than 0.05 below their
   //! projected one (`refused` counts those that fell below the floor).

@@ -38,6 +38,8 @@ nlohmann::json coarsen_report_json(const CoarsenReport& r) {
     pj["straightened"] = p.straightened;
     pj["chords_pulled"] = p.chords_pulled;
     pj["straightened_pulled"] = p.straightened_pulled;
+    pj["bands"] = p.bands;
+    pj["bands_pulled"] = p.bands_pulled;
     pj["projection"] = {{"removed", p.projected_removed}, {"quality_overestimated", p.quality_overestimated}};
     pj["removed"] = p.removed;
     pj["operations"] = {{"edge_swap", p.edge_swaps}, {"face_open", p.face_opens}, {"template", p.templates}};
