@@ -438,6 +438,8 @@ int thread_count(const CoarsenOptions& opt) { return opt.threads > 0 ? opt.threa
 constexpr double kPolishBelow = 0.5;
 // Repair rounds of a pass at most (each tries the neighbours of the pulls the last one refused).
 constexpr int kRepairRounds = 3;
+// Lasso quads the two-ring-wide lassos of a pass may project at least, whatever the region's size.
+constexpr double kBandBudgetMin = 4096;
 
 // A lasso of the pass, with what its projection says its pull gives.
 struct PassLasso {
@@ -1009,6 +1011,24 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
           if ((!alone(lassos[static_cast<std::size_t>(a)]) || !alone(lassos[static_cast<std::size_t>(b)])) && touch(a, b))
             bands.emplace_back(a, b);
     }
+    // Their projections cost their lengths: the shortest are projected first, while the lengths
+    // add up to at most a quarter of the region's quads (at least kBandBudgetMin). On a frontal
+    // plate the long layers left out (hundreds of quads each) project an inverted quad alone
+    // and together nearly always (of the 350 bands the 148k-quad plate's two passes projected, 347
+    // fell below 0.3).
+    auto len = [&](const std::pair<int, int>& b) {
+      return lassos[static_cast<std::size_t>(b.first)].lasso.size() + lassos[static_cast<std::size_t>(b.second)].lasso.size();
+    };
+    std::stable_sort(bands.begin(), bands.end(), [&](const auto& x, const auto& y) { return len(x) < len(y); });
+    const double band_budget = std::max(kBandBudgetMin, 0.25 * static_cast<double>(region_quads));
+    double spent_on_bands = 0;
+    std::size_t within = 0;
+    for (; within < bands.size(); ++within) {
+      spent_on_bands += static_cast<double>(len(bands[within]));
+      if (spent_on_bands > band_budget) break;
+    }
+    bands.resize(within);
+    std::sort(bands.begin(), bands.end());
   }
   n_cands += bands.size();
   // What it holds at most, and nearly exactly (a lattice whose projection falls short is left
