@@ -458,4 +458,61 @@ TEST(Patch, ALassoWhoseQuadsChangedSinceItWasFoundIsRefusedAndNothingIsWritten) 
   EXPECT_TRUE(check_validity(c.g.mesh).ok());
 }
 
+TEST(Patch, AChainOfCrossingRingsRefusedForOneOfThemIsPulledInPartsWithoutIt) {
+  // A lattice of small rings on a grid (each shares a corner quad with its neighbours: one group
+  // that only stitches together), pulled lasso by lasso as a big cluster is. One ring's quad had
+  // its corners renumbered since the ring was found, so the ring is no longer a loop: the group's
+  // stitch is refused, then its halves, and so on, until that ring stands alone. Without that the
+  // whole chain was refused for one ring.
+  test::Grid g = test::make_grid(24, 24);
+  std::vector<std::uint8_t> region(g.mesh.quad_capacity(), 0);
+  for (Quad q : block(g, 1, 1, 23, 23)) region[q.idx()] = 1;
+  CandidateOptions co;
+  co.concentric = false;
+  std::vector<Lasso> rings;
+  std::vector<Lasso> found = candidate_lassos(g.mesh, region, co);
+  ASSERT_FALSE(found.empty());
+  const int family = found.front().family;  // the lattice grown from the region's first quad
+  for (Lasso& l : found)
+    if (l.origin.kind == LassoOrigin::Kind::ring_at_quad && l.family == family) rings.push_back(std::move(l));
+  ASSERT_GE(rings.size(), 16u) << found.size() << " lassos, the first of family " << family;
+  Journal j(g.mesh);
+  j.build_line_index();
+  // A quad of the fifth ring that no other ring holds (the middle of a side).
+  const Lasso& bad = rings[4];
+  Quad lone;
+  for (Quad q : bad.quads) {
+    std::size_t holders = 0;
+    for (const Lasso& l : rings) holders += std::count(l.quads.begin(), l.quads.end(), q);
+    if (holders == 1) lone = q;
+  }
+  ASSERT_TRUE(lone.is_valid());
+  renumber_corners(j, lone);
+  ASSERT_NE(lasso_defect(g.mesh, bad), "");
+  const std::size_t mark = j.mark();
+  PatchOptions opt;
+  PatchPull pull;
+  for (const Lasso& l : rings) {
+    pull.lassos.push_back(&l);
+    pull.plan_ops.push_back(0);
+  }
+  pull.floor = 0;
+  pull.one_by_one = true;
+  std::size_t pulled = 0, groups = 0;
+  std::vector<Quad> seeds;
+  for (const Lasso& l : rings) seeds.insert(seeds.end(), l.quads.begin(), l.quads.end());
+  const InPlaceResult r = work_in_place(j, patch_quads(g.mesh, seeds, opt.radius), {pull}, opt,
+                                        [&](const PatchDelta& d, std::size_t) {
+                                          pulled += d.lassos;
+                                          ++groups;
+                                          return true;
+                                        });
+  EXPECT_GE(groups, 2u);
+  EXPECT_GE(pulled, rings.size() / 2) << rings.size() << " rings, " << r.refused_lassos << " refused";
+  EXPECT_EQ(pulled + r.refused_lassos, rings.size());
+  EXPECT_GE(r.refused_lassos, 1u);
+  EXPECT_GT(j.mark(), mark);
+  EXPECT_TRUE(check_validity(g.mesh).ok());
+}
+
 }  // namespace

@@ -287,11 +287,16 @@ std::vector<std::size_t> whole_counts(const std::vector<Candidate*>& cands) {
   return counts;
 }
 
+// Rounds of keep_window's local search at most (each tries every move once; on the bench plates
+// the total stops rising after 3 to 5).
+constexpr int kExactRounds = 8;
+
 // Brings a chosen set's exact projected total into [goal - tol, goal + tol] when the selection's
 // additive counts (shared quads counted half with every possible partner) put it outside: first
 // the same problem with every candidate counted whole (a set of those never removes more than it
 // counts), then, from the better of the two, candidates dropped while over and added while under
-// (each step the one that lands nearest the goal; ties: the better rank, then the lower index).
+// (each step the one that lands nearest the goal; ties: the better rank, then the lower index),
+// and where that still leaves it short, a local search on the exact total towards the goal.
 // `whole`, when given, is that second selection made beforehand (on a core that was idle).
 void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing>& sharing, const SelectionProblem& sp,
                  const SelectionOptions& so, Selection& sel, const Selection* whole_made = nullptr) {
@@ -385,6 +390,111 @@ void keep_window(const std::vector<Candidate*>& cands, const std::vector<Sharing
     for (int j : adj[k]) blocked[static_cast<std::size_t>(j)] += static_cast<int>(sign);
     raw = best_raw;
     total = best_total;
+  }
+  // Still short of the window after a search its budget cut short (a large part: on the bench
+  // plates' pass 1, 38,000 candidates in one part): a local search on the exact total, up to the
+  // goal (the pass cannot reach it otherwise, and every quad it removes now is a quad a later
+  // pass need not). A search that finished has found the best set by its counts. Moves, in
+  // candidate order, each kept only when the total rises and stays within goal + tolerance:
+  // - fill: a candidate nothing in the set conflicts with goes in;
+  // - swap: a member goes out, and the candidates only it kept out go in (the largest gain first);
+  // - insertion: a candidate one or two members keep out goes in, they go out, and the candidates
+  //   their leaving frees go in (the largest gain first).
+  // Gains are exact (quads shared with members are removed once). Only candidates projected to
+  // keep their floor take part: the greedy steps above let uncertain ones in where they must, and
+  // the sets the search makes are large stitches (crossing rings), where one pull below its floor
+  // refuses its whole group. On the 163k-quad bench plate pass 1 rises from 49,805 to 54,275 quads
+  // projected and reaches the run's window in one pass.
+  if (total < lo && !sel.optimal) {
+    auto certain = [&](std::size_t i) { return cands[i]->quality >= cands[i]->floor - kFloorSlack && !self_conflict[i]; };
+    auto gain = [&](std::size_t i) { return static_cast<long long>(cands[i]->removed) - shared_in[i]; };
+    std::vector<std::pair<std::size_t, bool>> log;  // flips made by a move: (candidate, went in)
+    auto flip = [&](std::size_t i, bool add) {
+      const long long sign = add ? 1 : -1;
+      raw += sign * gain(i);  // (what it shares with members does not change by its own flip)
+      in[i] = add ? 1 : 0;
+      for (auto [k, q] : shares[i]) shared_in[static_cast<std::size_t>(k)] += sign * static_cast<long long>(q);
+      for (int k : adj[i]) blocked[static_cast<std::size_t>(k)] += static_cast<int>(sign);
+      log.emplace_back(i, add);
+    };
+    auto undo = [&](long long raw_before) {
+      for (auto it = log.rbegin(); it != log.rend(); ++it) {
+        const auto [i, added] = *it;
+        const long long sign = added ? -1 : 1;
+        in[i] = added ? 0 : 1;
+        for (auto [k, q] : shares[i]) shared_in[static_cast<std::size_t>(k)] += sign * static_cast<long long>(q);
+        for (int k : adj[i]) blocked[static_cast<std::size_t>(k)] += static_cast<int>(sign);
+      }
+      raw = raw_before;
+    };
+    // Greedy over `pool`: while a free candidate of it gains quads, the largest gain goes in.
+    auto refill = [&](const std::vector<int>& pool) {
+      for (;;) {
+        std::size_t best = n;
+        long long best_gain = 0;
+        for (int x : pool) {
+          const std::size_t xi = static_cast<std::size_t>(x);
+          if (in[xi] || blocked[xi] > 0 || !certain(xi)) continue;
+          const long long g = gain(xi);
+          if (g > best_gain) {
+            best = xi;
+            best_gain = g;
+          }
+        }
+        if (best == n) return;
+        flip(best, true);
+      }
+    };
+    // A move kept when the total rises and stays in the window's top, else undone.
+    auto settle = [&](long long raw_before) {
+      if (raw > raw_before && clamp(raw) <= hi) {
+        total = clamp(raw);
+        return true;
+      }
+      undo(raw_before);
+      return false;
+    };
+    std::vector<int> pool;
+    const std::size_t aim = sp.goal;
+    for (int round = 0; round < kExactRounds && total < aim; ++round) {
+      bool moved = false;
+      for (std::size_t i = 0; i < n && total < aim; ++i) {
+        if (in[i] || blocked[i] > 0 || !certain(i) || gain(i) <= 0) continue;
+        const long long before = raw;
+        log.clear();
+        flip(i, true);
+        moved |= settle(before);
+      }
+      for (std::size_t v = 0; v < n && total < aim; ++v) {
+        if (!in[v]) continue;
+        pool.clear();
+        for (int w : adj[v])
+          if (!in[static_cast<std::size_t>(w)] && blocked[static_cast<std::size_t>(w)] == 1) pool.push_back(w);
+        if (pool.empty()) continue;
+        const long long before = raw;
+        log.clear();
+        flip(v, false);
+        refill(pool);
+        moved |= settle(before);
+      }
+      for (std::size_t w = 0; w < n && total < aim; ++w) {
+        if (in[w] || blocked[w] == 0 || blocked[w] > 2 || !certain(w)) continue;
+        const long long before = raw;
+        log.clear();
+        pool.clear();
+        for (int u : adj[w])
+          if (in[static_cast<std::size_t>(u)]) {
+            flip(static_cast<std::size_t>(u), false);
+            pool.insert(pool.end(), adj[static_cast<std::size_t>(u)].begin(), adj[static_cast<std::size_t>(u)].end());
+          }
+        flip(w, true);
+        std::sort(pool.begin(), pool.end());
+        pool.erase(std::unique(pool.begin(), pool.end()), pool.end());
+        refill(pool);
+        moved |= settle(before);
+      }
+      if (!moved) break;
+    }
   }
   sel.chosen.clear();
   sel.min_quality = 0;
@@ -605,11 +715,15 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
   }
 
   // What an accepted pull of a tile's cluster counts for (written at `mark`, an edit group).
-  auto count_pull = [&](const std::vector<int>& tile, const PatchDelta& d, std::size_t mark, std::vector<std::uint8_t>& pull_ok) {
+  // `pulled` counts the lassos of each of the tile's clusters pulled so far: a cluster is accepted
+  // when all of them are (one pulled in part, where a group's stitch was refused, lets the repair
+  // rounds give the neighbours of what it refused their chance; what it pulled is no longer
+  // fresh for them).
+  auto count_pull = [&](const std::vector<int>& tile, const PatchDelta& d, std::size_t mark, std::vector<std::size_t>& pulled) {
     tally.room[static_cast<std::size_t>(clusters[static_cast<std::size_t>(tile[d.pull])].part)] -= d.removed;
     pr.group_marks.push_back(mark);
     pr.lowest_floor = std::min(pr.lowest_floor, d.floor);
-    pull_ok[d.pull] = 1;
+    pulled[d.pull] += d.lassos;
     tally.pulled += d.lassos;
     tally.removed += d.removed;
     tally.edge_swaps += d.edge_swaps;
@@ -621,6 +735,12 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
       if (d.min_quality < c.projected_quality - 0.05) ++tally.overestimated;
     }
   };
+  auto accept_pulled = [&](const std::vector<int>& tile, const std::vector<std::size_t>& pulled) {
+    for (std::size_t i = 0; i < tile.size(); ++i) {
+      Cluster& c = clusters[static_cast<std::size_t>(tile[i])];
+      c.accepted = pulled[i] > 0 && pulled[i] == c.pull.lassos.size();
+    }
+  };
   // A pull that would take its part past goal + tolerance (it removed more than projected) is
   // held back, with the rest of its patch (it may build on this one).
   auto room_for = [&](const std::vector<int>& tile, const PatchDelta& d) {
@@ -629,7 +749,7 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
   auto write = [&](const std::vector<int>& tile, const PatchResult& res) {
     PatchMap map;
     tally.refused += res.refused_lassos;
-    std::vector<std::uint8_t> pull_ok(tile.size(), 0);
+    std::vector<std::size_t> pulled(tile.size(), 0);
     for (const PatchDelta& d : res.deltas) {
       const std::size_t mark = j.mark();
       if (!room_for(tile, d)) {
@@ -645,21 +765,21 @@ void pull_clusters(PassContext& ctx, std::vector<Cluster>& clusters, const std::
         tally.refused += rest;
         break;
       }
-      count_pull(tile, d, mark, pull_ok);
+      count_pull(tile, d, mark, pulled);
     }
-    for (std::size_t i = 0; i < tile.size(); ++i) clusters[static_cast<std::size_t>(tile[i])].accepted = pull_ok[i] != 0;
+    accept_pulled(tile, pulled);
   };
   // A big cluster is worked on alone: on the mesh itself, without a copy (work_in_place).
   auto in_place = [&](const std::vector<int>& tile, const std::vector<Quad>& quads, const std::vector<PatchPull>& pulls) {
-    std::vector<std::uint8_t> pull_ok(tile.size(), 0);
+    std::vector<std::size_t> pulled(tile.size(), 0);
     const InPlaceResult res = work_in_place(j, quads, pulls, popt, [&](const PatchDelta& d, std::size_t mark) {
       if (!room_for(tile, d)) return false;
-      count_pull(tile, d, mark, pull_ok);
+      count_pull(tile, d, mark, pulled);
       return true;
     });
     tally.refused += res.refused_lassos;
     tally.held_back += res.held_back;
-    for (std::size_t i = 0; i < tile.size(); ++i) clusters[static_cast<std::size_t>(tile[i])].accepted = pull_ok[i] != 0;
+    accept_pulled(tile, pulled);
   };
   auto pulls_of = [&](const std::vector<int>& tile, std::vector<Quad>& seeds) {
     std::vector<PatchPull> pulls;
@@ -1273,6 +1393,7 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
         const Lasso& l = lasso_at(static_cast<std::size_t>(cd.lasso_at(i))).lasso;
         c.pull.lassos.push_back(&l);
         c.pull.plan_ops.push_back(cd.op_at(i));
+        c.pull.unit.push_back(static_cast<std::uint32_t>(c.candidates.size() - 1));
         c.seeds.insert(c.seeds.end(), l.quads.begin(), l.quads.end());
       }
       c.pull.floor = asked;

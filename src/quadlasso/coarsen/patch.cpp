@@ -1,6 +1,7 @@
 #include "quadlasso/coarsen/patch.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <cstdint>
 
@@ -255,15 +256,24 @@ std::vector<Quad> patch_quads(const QuadMesh& m, const std::vector<Quad>& seeds,
   return out;
 }
 
-// The lassos in groups of those that share a quad, directly or through others; each group in
-// increasing order, the groups by their first lasso.
-std::vector<std::vector<std::size_t>> sharing_groups(const std::vector<Lasso>& lassos) {
+// Sharing groups refused at least this large are tried again in halves (make_pulls).
+constexpr std::size_t kBisectFrom = 16;
+
+// The lassos in groups of those that share a quad, or a unit (PatchPull::unit), directly or
+// through others; each group in increasing order, the groups by their first lasso.
+std::vector<std::vector<std::size_t>> sharing_groups(const std::vector<Lasso>& lassos, const std::vector<std::uint32_t>& unit) {
   std::vector<std::size_t> parent(lassos.size());
   for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
   auto root = [&](std::size_t x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
+  // Lassos of one unit stay together (they are listed side by side).
+  for (std::size_t i = 1; i < lassos.size() && i < unit.size(); ++i)
+    if (unit[i] == unit[i - 1]) {
+      const std::size_t a = root(i), b = root(i - 1);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
   thread_local StampMap<std::uint32_t> owner;
   owner.clear();
   for (std::size_t i = 0; i < lassos.size(); ++i)
@@ -392,11 +402,38 @@ void make_pulls(Journal& j, const SubMesh* frozen, const std::vector<PatchPull>&
       }
     }
     // One by one, except lassos that share a quad (a corner quad two lassos share is gone after
-    // the first pull: they only stitch together).
-    for (const std::vector<std::size_t>& g : sharing_groups(lassos)) {
-      if (stopped) held_back += g.size();
-      else tally(attempt(g), g.size());
-    }
+    // the first pull: they only stitch together). A group of kBisectFrom lassos or more whose
+    // stitch is refused is tried again in halves, and each half that is refused in halves again:
+    // any part of a group can be pulled (a lasso of the other part that shared one of its quads
+    // is no longer a loop, and is refused by itself), so that one lasso short of its floor, or a
+    // node of too high valence that cannot be split, costs its own pull and not a chain of
+    // thousands. A smaller group refused is left whole to the pass's repair rounds, which give
+    // its neighbours their chance (a part of it pulled would make them stale).
+    std::function<void(const std::vector<std::size_t>&)> pull_group = [&](const std::vector<std::size_t>& g) {
+      if (stopped) {
+        held_back += g.size();
+        return;
+      }
+      const int r = attempt(g);
+      // Halves that keep each unit whole: the cut nearest the middle between two units.
+      const auto same_unit = [&](std::size_t a, std::size_t b) {
+        return a < pull.unit.size() && b < pull.unit.size() && pull.unit[a] == pull.unit[b];
+      };
+      std::size_t cut = g.size();
+      for (std::size_t d = 0; d < g.size() && cut == g.size(); ++d)
+        for (const std::size_t c : {g.size() / 2 + d, g.size() / 2 - std::min(d, g.size() / 2)})
+          if (c > 0 && c < g.size() && !same_unit(g[c - 1], g[c])) {
+            cut = c;
+            break;
+          }
+      if (r != 0 || g.size() < kBisectFrom || cut == g.size()) {
+        tally(r, g.size());
+        return;
+      }
+      pull_group(std::vector<std::size_t>(g.begin(), g.begin() + static_cast<std::ptrdiff_t>(cut)));
+      pull_group(std::vector<std::size_t>(g.begin() + static_cast<std::ptrdiff_t>(cut), g.end()));
+    };
+    for (const std::vector<std::size_t>& g : sharing_groups(lassos, pull.unit)) pull_group(g);
   }
 }
 

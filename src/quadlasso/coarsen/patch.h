@@ -40,6 +40,10 @@ struct PatchPull {
   //! Pull the lassos one by one (each against the floor, after the ones before it) without
   //! trying them together: each accepted lasso is a delta, and an edit group, of its own.
   bool one_by_one = false;
+  //! Per lasso, the unit it belongs to (empty: each its own): the lassos of one unit are never
+  //! pulled apart (a two-ring-wide lasso's rings share no quad, yet only keep their floor
+  //! together), like lassos that share a quad.
+  std::vector<std::uint32_t> unit;
 };
 
 struct PatchOptions {

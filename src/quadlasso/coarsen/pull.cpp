@@ -198,6 +198,9 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
   // nodes, and nodes that corner operations gave an edge more). Where a face open cannot split it
   // (a node on a curve, or one that may not move), the pull is refused.
   // A face open gives its two edge ends a quad more, so the scan starts again after each split.
+  // The splits are bounded by 64 and one per merged node: a stitch of thousands of lassos (a
+  // long chain of crossing rings) needs hundreds, and a fixed 64 refused it whole.
+  const std::size_t max_splits = 64 + keeps.size();
   std::vector<Node> touched = keeps;
   std::size_t scanned = mark;  // records before this one have been looked at
   for (int round = 0;; ++round) {
@@ -216,7 +219,7 @@ PullOutcome pull_lassos(Journal& j, const std::vector<const LassoPlan*>& plans, 
         break;
       }
     if (!high.is_valid()) break;
-    if (round >= 64 || m.classification(high).dim != GeomDim::surface || !movable(high))
+    if (static_cast<std::size_t>(round) >= max_splits || m.classification(high).dim != GeomDim::surface || !movable(high))
       return fail("the stitch would leave a node of too high valence");
     if (!split_node(j, high, geometry, opt.smooth_iterations, movable))
       return fail("a stitched node of too high valence could not be split");
