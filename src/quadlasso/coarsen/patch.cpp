@@ -1,9 +1,9 @@
 #include "quadlasso/coarsen/patch.h"
 
 #include <algorithm>
-#include <functional>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 
 #include "quadlasso/core/quality.h"
 #include "quadlasso/core/scratch.h"
@@ -420,13 +420,14 @@ void make_pulls(Journal& j, const SubMesh* frozen, const std::vector<PatchPull>&
         return a < pull.unit.size() && b < pull.unit.size() && pull.unit[a] == pull.unit[b];
       };
       std::size_t cut = g.size();
-      for (std::size_t d = 0; d < g.size() && cut == g.size(); ++d)
-        for (const std::size_t c : {g.size() / 2 + d, g.size() / 2 - std::min(d, g.size() / 2)})
-          if (c > 0 && c < g.size() && !same_unit(g[c - 1], g[c])) {
-            cut = c;
-            break;
-          }
-      if (r != 0 || g.size() < kBisectFrom || cut == g.size()) {
+      if (r == 0 && g.size() >= kBisectFrom)
+        for (std::size_t d = 0; d < g.size() && cut == g.size(); ++d)
+          for (const std::size_t c : {g.size() / 2 + d, g.size() / 2 - std::min(d, g.size() / 2)})
+            if (c > 0 && c < g.size() && !same_unit(g[c - 1], g[c])) {
+              cut = c;
+              break;
+            }
+      if (cut == g.size()) {  // pulled, stopped, too small to halve, or one unit
         tally(r, g.size());
         return;
       }
