@@ -140,8 +140,9 @@ void check_far_field_run(const SizeRun& s, const std::string& in, const std::set
       EXPECT_TRUE(p["median_own_over_wanted_after"].is_null());
       continue;
     }
-    if (p["quads_before"].get<std::size_t>() >= 30)
+    if (p["quads_before"].get<std::size_t>() >= 30) {
       EXPECT_GE(p["median_own_over_wanted_after"].get<double>(), p["median_own_over_wanted_before"].get<double>());
+    }
     EXPECT_GT(p["goal"].get<std::size_t>(), 0u);
   }
   EXPECT_EQ(before_sum, rep["region_before"].get<std::size_t>());
