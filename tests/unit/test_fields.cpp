@@ -219,3 +219,28 @@ TEST(Fields, CarriedViewsAreWrittenWithTheMesh) {
   EXPECT_EQ(back.views[0].values, d.views[0].values);
   EXPECT_EQ(back.views[1].values, d.views[1].values);
 }
+
+TEST(Fields, QuadsAndPointsFarOutsideTheOldMeshCostNoMoreThanItsGrid) {
+  // A node of the old mesh moved 1e12 away gives its quads boxes over about 1e12 cells of the
+  // old mesh's grid, and a node of the new mesh at 1e300 lies beyond any cell index: the grid
+  // walked such boxes cell by cell (or converted the quotient to an integer out of range, which
+  // the fuzzed .qlog restores hit). Both are transferred now, like any other.
+  Pair p = coarsened();
+  p.fine.raw_set_position(Node(0), Vec3(1e12, 0, 0));
+  Node far_new;
+  for (std::size_t i = 0; i < p.coarse.node_capacity() && !far_new.is_valid(); ++i) {
+    const Node n(static_cast<std::uint32_t>(i));
+    if (!p.coarse.is_deleted(n) && p.coarse.position(n).x() > 7 && p.coarse.position(n).x() < 9) far_new = n;
+  }
+  ASSERT_TRUE(far_new.is_valid());
+  p.coarse.raw_set_position(far_new, Vec3(1e300, 5, 0));
+  const MshView v = node_view(p.fine);
+  TransferReport rep;
+  const std::vector<MshView> out = transfer_views(p.fine, {v}, p.coarse, nullptr, &rep);
+  ASSERT_EQ(out.size(), 1u);
+  // Every node but the one at 1e300 carries the field (no old quad lies near it).
+  const auto got = entries(out[0]);
+  EXPECT_EQ(got.size() + 1, p.coarse.n_nodes());
+  EXPECT_EQ(got.count(p.coarse.tag(far_new)), 0u);
+  EXPECT_GT(rep.transferred, 0u);
+}

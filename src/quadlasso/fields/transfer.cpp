@@ -93,17 +93,36 @@ class QuadGrid {
         lo = lo.cwiseMin(x);
         hi = hi.cwiseMax(x);
       }
+      // A box over more cells than the grid has quads (a sliver across a file's whole extent,
+      // or coordinates far out) is kept aside and returned by every query instead.
+      if (cells_in(lo, hi) > static_cast<double>(n) + 64) {
+        oversized_.push_back(q.idx());
+        continue;
+      }
       for_cells(lo, hi, [&](std::uint64_t key) { cells_[key].push_back(q.idx()); });
+      for (int a = 0; a < 3; ++a) {
+        first_[a] = std::min(first_[a], coord(lo[a] - pad()));
+        last_[a] = std::max(last_[a], coord(hi[a] + pad()));
+      }
     }
   }
 
   // Old quads whose boxes meet the box [lo, hi], each once, in increasing index order.
   std::vector<std::uint32_t> near(const Vec3& lo, const Vec3& hi) const {
-    std::vector<std::uint32_t> out;
-    for_cells(lo, hi, [&](std::uint64_t key) {
-      auto it = cells_.find(key);
-      if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
-    });
+    std::vector<std::uint32_t> out = oversized_;
+    // Only the cells some quad's box covers: a query box far larger than the grid, or far
+    // outside it, costs no more than the grid.
+    std::array<long long, 3> a{}, b{};
+    for (int k = 0; k < 3; ++k) {
+      a[k] = std::max(coord(lo[k] - pad()), first_[k]);
+      b[k] = std::min(coord(hi[k] + pad()), last_[k]);
+    }
+    for (long long x = a[0]; x <= b[0]; ++x)
+      for (long long y = a[1]; y <= b[1]; ++y)
+        for (long long z = a[2]; z <= b[2]; ++z) {
+          auto it = cells_.find(key(x, y, z));
+          if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+        }
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
@@ -111,12 +130,23 @@ class QuadGrid {
   double cell() const { return cell_; }
 
  private:
-  long long coord(double x) const { return static_cast<long long>(std::floor(x / cell_)); }
+  // A cell coordinate, within +-2^40 (a coordinate beyond, or not a number, lands at the edge:
+  // converting an infinite or huge quotient to an integer is undefined).
+  static constexpr double kFar = 1099511627776.0;
+  long long coord(double x) const {
+    const double v = std::floor(x / cell_);
+    return static_cast<long long>(v > -kFar ? (v < kFar ? v : kFar) : -kFar);
+  }
+  double pad() const { return 1e-9 * cell_; }
+  double cells_in(const Vec3& lo, const Vec3& hi) const {
+    double c = 1;
+    for (int k = 0; k < 3; ++k) c *= static_cast<double>(coord(hi[k] + pad()) - coord(lo[k] - pad()) + 1);
+    return c;
+  }
   template <class F>
   void for_cells(const Vec3& lo, const Vec3& hi, F f) const {
-    const double pad = 1e-9 * cell_;
-    const long long x0 = coord(lo.x() - pad), x1 = coord(hi.x() + pad), y0 = coord(lo.y() - pad), y1 = coord(hi.y() + pad),
-                    z0 = coord(lo.z() - pad), z1 = coord(hi.z() + pad);
+    const long long x0 = coord(lo.x() - pad()), x1 = coord(hi.x() + pad()), y0 = coord(lo.y() - pad()), y1 = coord(hi.y() + pad()),
+                    z0 = coord(lo.z() - pad()), z1 = coord(hi.z() + pad());
     for (long long x = x0; x <= x1; ++x)
       for (long long y = y0; y <= y1; ++y)
         for (long long z = z0; z <= z1; ++z) f(key(x, y, z));
@@ -129,6 +159,12 @@ class QuadGrid {
   const QuadMesh& m_;
   double cell_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+  std::vector<std::uint32_t> oversized_;  // quads whose boxes cover too many cells (increasing)
+  // The cells the stored boxes cover, per axis (empty: first above last).
+  std::array<long long, 3> first_{{std::numeric_limits<long long>::max(), std::numeric_limits<long long>::max(),
+                                   std::numeric_limits<long long>::max()}};
+  std::array<long long, 3> last_{{std::numeric_limits<long long>::min(), std::numeric_limits<long long>::min(),
+                                  std::numeric_limits<long long>::min()}};
 };
 
 // Where a point lies in the old mesh: a quad and its (s, t) there.
