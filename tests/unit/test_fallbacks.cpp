@@ -27,6 +27,13 @@ struct Members {
   QuadSet set() const { return QuadSet{&quads, &label, 1}; }
 };
 
+// A per-pass count of a run, over all its passes.
+std::size_t over_passes(const CoarsenReport& rep, std::size_t PassReport::*count) {
+  std::size_t n = 0;
+  for (const PassReport& p : rep.passes) n += p.*count;
+  return n;
+}
+
 template <class Pred>
 Members members_of(const QuadMesh& m, Pred in) {
   Members s;
@@ -145,11 +152,7 @@ TEST(Coarsen, SingleChordsCoarsenWhereNoLassoKeepsTheFloor) {
     CoarsenOptions opt;
     opt.min_quality = 0.9;
     const CoarsenReport rep = coarsen(g.mesh, band(g), opt);
-    std::size_t chords = 0, pulled = 0;
-    for (const PassReport& p : rep.passes) {
-      chords += p.chords;
-      pulled += p.chords_pulled;
-    }
+    const std::size_t chords = over_passes(rep, &PassReport::chords), pulled = over_passes(rep, &PassReport::chords_pulled);
     EXPECT_GT(chords, 0u);
     EXPECT_GE(pulled, 3u);  // the columns removed were chords
     EXPECT_GE(rep.removed, 36u);  // three of the middle columns at least
@@ -186,8 +189,7 @@ TEST(Coarsen, WherePlainLassosFallShortTheAdaptiveChordStraightensTheBoundingLas
   CoarsenOptions opt;
   opt.min_quality = 0.7;
   const CoarsenReport rep = coarsen(g.mesh, r, opt);
-  std::size_t straightened = 0;
-  for (const PassReport& p : rep.passes) straightened += p.straightened_pulled;
+  const std::size_t straightened = over_passes(rep, &PassReport::straightened_pulled);
   // The bounding lasso straightened removes 107 of the 320 asked; what the later passes try is
   // refused on this grid (on the channel meshed by Gmsh, whose quads come in another order, the
   // run reaches its goal: LassoMethod.StructuredGridInAnInteriorBoxAtAHighFloor... in the
@@ -333,11 +335,7 @@ TEST(Coarsen, ATwoRingWideLassoCoarsensWhereNeitherOfItsRingsKeepsTheFloorAlone)
     CoarsenOptions opt;
     opt.min_quality = 0.84;
     const CoarsenReport rep = coarsen(g.mesh, box(g), opt);
-    std::size_t bands = 0, pulled = 0;
-    for (const PassReport& p : rep.passes) {
-      bands += p.bands;
-      pulled += p.bands_pulled;
-    }
+    const std::size_t bands = over_passes(rep, &PassReport::bands), pulled = over_passes(rep, &PassReport::bands_pulled);
     EXPECT_GT(bands, 0u);
     EXPECT_GE(pulled, 1u);
     // 68 of 72 +- 7; without the bands the run stops at 31, "no feasible lasso is left".

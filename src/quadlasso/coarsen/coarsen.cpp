@@ -1173,70 +1173,48 @@ void run_pass(PassContext& ctx, std::vector<Part>& parts, PassReport& pr) {
       cand_part.push_back(pl.part);
     }
   }
-  std::vector<std::vector<int>> fams;
-  std::vector<int> fam_part;
+  // Lassos offered only as a whole, pulled as one stitch: each lattice of small rings, then each
+  // two-ring-wide lasso. Offered when the whole is projected to keep its floor (the lowest of its
+  // lassos'): a whole is no gamble.
+  struct Together {
+    std::vector<int> lassos;
+    int part = 0;
+    bool band = false;
+  };
+  std::vector<Together> together;
   for (auto& [key, members] : families)
-    if (members.size() >= 2) {
-      fams.push_back(members);
-      fam_part.push_back(key.first);
-    }
-  std::vector<Projection> fam_proj(fams.size());
-  parallel_for(fams.size(), threads, [&](std::size_t f) {
+    if (members.size() >= 2) together.push_back({members, key.first, false});
+  for (const auto& [outer, inner] : bands) together.push_back({{outer, inner}, lassos[static_cast<std::size_t>(outer)].part, true});
+  std::vector<Projection> together_proj(together.size());
+  parallel_for(together.size(), threads, [&](std::size_t w) {
     std::vector<Quad> quads;
     std::vector<std::pair<Node, Node>> joins;
-    for (int i : fams[f]) {
+    for (int i : together[w].lassos) {
       const Lasso& l = lasso_at(static_cast<std::size_t>(i)).lasso;
       quads.insert(quads.end(), l.quads.begin(), l.quads.end());
       const auto js = l.joins(m);
       joins.insert(joins.end(), js.begin(), js.end());
     }
-    fam_proj[f] = project_pull(m, quads, joins, geometry, po.projection);
+    together_proj[w] = project_pull(m, quads, joins, geometry, po.projection);
   });
-  for (std::size_t f = 0; f < fams.size(); ++f) {
-    const Projection& pj = fam_proj[f];
+  for (std::size_t w = 0; w < together.size(); ++w) {
+    const Projection& pj = together_proj[w];
     const std::size_t removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
-    double fam_floor = asked;
-    for (int i : fams[f]) fam_floor = std::min(fam_floor, lasso_at(static_cast<std::size_t>(i)).floor);
-    if (!pj.legal || removed == 0 || pj.min_quality < fam_floor - kFloorSlack) continue;  // a whole lattice is no gamble
+    double floor = asked;
+    for (int i : together[w].lassos) floor = std::min(floor, lasso_at(static_cast<std::size_t>(i)).floor);
+    if (!pj.legal || removed == 0 || pj.min_quality < floor - kFloorSlack) continue;
     Candidate c;
-    c.lattice = fams[f];
+    c.lattice = std::move(together[w].lassos);
+    c.band = together[w].band;
     c.removed = removed;
     c.quality = pj.min_quality;
-    c.floor = fam_floor;
+    c.floor = floor;
     c.min_quality = rank(c.quality, c.floor);
     cands.push_back(std::move(c));
-    cand_part.push_back(fam_part[f]);
+    cand_part.push_back(together[w].part);
+    pr.bands += together[w].band ? 1 : 0;
   }
-  std::vector<Projection> band_proj(bands.size());
-  parallel_for(bands.size(), threads, [&](std::size_t k) {
-    std::vector<Quad> quads;
-    std::vector<std::pair<Node, Node>> joins;
-    for (int i : {bands[k].first, bands[k].second}) {
-      const Lasso& l = lassos[static_cast<std::size_t>(i)].lasso;
-      quads.insert(quads.end(), l.quads.begin(), l.quads.end());
-      const auto js = l.joins(m);
-      joins.insert(joins.end(), js.begin(), js.end());
-    }
-    band_proj[k] = project_pull(m, quads, joins, geometry, po.projection);
-  });
-  for (std::size_t k = 0; k < bands.size(); ++k) {
-    const Projection& pj = band_proj[k];
-    const std::size_t removed = pj.removed > pj.valence_repairs ? pj.removed - pj.valence_repairs : 0;
-    const double band_floor = std::min(lassos[static_cast<std::size_t>(bands[k].first)].floor,
-                                       lassos[static_cast<std::size_t>(bands[k].second)].floor);
-    if (!pj.legal || removed == 0 || pj.min_quality < band_floor - kFloorSlack) continue;  // offered when certain
-    Candidate c;
-    c.lattice = {bands[k].first, bands[k].second};
-    c.band = true;
-    c.removed = removed;
-    c.quality = pj.min_quality;
-    c.floor = band_floor;
-    c.min_quality = rank(c.quality, c.floor);
-    cands.push_back(std::move(c));
-    cand_part.push_back(lassos[static_cast<std::size_t>(bands[k].first)].part);
-    ++pr.bands;
-  }
-  std::vector<Projection>().swap(band_proj);
+  std::vector<Projection>().swap(together_proj);
   parallel_for(cands.size(), threads, [&](std::size_t i) {
     for (std::size_t k = 0; k < cands[i].size(); ++k)
       add_shape(m, cands[i], to_rungs(m, lasso_at(static_cast<std::size_t>(cands[i].lasso_at(k))).lasso));

@@ -99,7 +99,7 @@ class QuadGrid {
         oversized_.push_back(q.idx());
         continue;
       }
-      for_cells(lo, hi, [&](std::uint64_t key) { cells_[key].push_back(q.idx()); });
+      for_cells(lo, hi, kLowest, kHighest, [&](std::uint64_t key) { cells_[key].push_back(q.idx()); });
       for (int a = 0; a < 3; ++a) {
         first_[a] = std::min(first_[a], coord(lo[a] - pad()));
         last_[a] = std::max(last_[a], coord(hi[a] + pad()));
@@ -112,17 +112,10 @@ class QuadGrid {
     std::vector<std::uint32_t> out = oversized_;
     // Only the cells some quad's box covers: a query box far larger than the grid, or far
     // outside it, costs no more than the grid.
-    std::array<long long, 3> a{}, b{};
-    for (int k = 0; k < 3; ++k) {
-      a[k] = std::max(coord(lo[k] - pad()), first_[k]);
-      b[k] = std::min(coord(hi[k] + pad()), last_[k]);
-    }
-    for (long long x = a[0]; x <= b[0]; ++x)
-      for (long long y = a[1]; y <= b[1]; ++y)
-        for (long long z = a[2]; z <= b[2]; ++z) {
-          auto it = cells_.find(key(x, y, z));
-          if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
-        }
+    for_cells(lo, hi, first_, last_, [&](std::uint64_t key) {
+      auto it = cells_.find(key);
+      if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+    });
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
@@ -143,13 +136,22 @@ class QuadGrid {
     for (int k = 0; k < 3; ++k) c *= static_cast<double>(coord(hi[k] + pad()) - coord(lo[k] - pad()) + 1);
     return c;
   }
+  using Cells = std::array<long long, 3>;
+  static constexpr Cells kLowest{{std::numeric_limits<long long>::min(), std::numeric_limits<long long>::min(),
+                               std::numeric_limits<long long>::min()}};
+  static constexpr Cells kHighest{{std::numeric_limits<long long>::max(), std::numeric_limits<long long>::max(),
+                                std::numeric_limits<long long>::max()}};
+  // Every cell of the box [lo, hi] that lies within cells [from, to] per axis.
   template <class F>
-  void for_cells(const Vec3& lo, const Vec3& hi, F f) const {
-    const long long x0 = coord(lo.x() - pad()), x1 = coord(hi.x() + pad()), y0 = coord(lo.y() - pad()), y1 = coord(hi.y() + pad()),
-                    z0 = coord(lo.z() - pad()), z1 = coord(hi.z() + pad());
-    for (long long x = x0; x <= x1; ++x)
-      for (long long y = y0; y <= y1; ++y)
-        for (long long z = z0; z <= z1; ++z) f(key(x, y, z));
+  void for_cells(const Vec3& lo, const Vec3& hi, const Cells& from, const Cells& to, F f) const {
+    Cells a{}, b{};
+    for (int k = 0; k < 3; ++k) {
+      a[k] = std::max(coord(lo[k] - pad()), from[k]);
+      b[k] = std::min(coord(hi[k] + pad()), to[k]);
+    }
+    for (long long x = a[0]; x <= b[0]; ++x)
+      for (long long y = a[1]; y <= b[1]; ++y)
+        for (long long z = a[2]; z <= b[2]; ++z) f(key(x, y, z));
   }
   static std::uint64_t key(long long x, long long y, long long z) {
     auto part = [](long long v) { return static_cast<std::uint64_t>(v + (1LL << 20)) & 0x1fffffULL; };
@@ -160,11 +162,8 @@ class QuadGrid {
   double cell_ = 1.0;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
   std::vector<std::uint32_t> oversized_;  // quads whose boxes cover too many cells (increasing)
-  // The cells the stored boxes cover, per axis (empty: first above last).
-  std::array<long long, 3> first_{{std::numeric_limits<long long>::max(), std::numeric_limits<long long>::max(),
-                                   std::numeric_limits<long long>::max()}};
-  std::array<long long, 3> last_{{std::numeric_limits<long long>::min(), std::numeric_limits<long long>::min(),
-                                  std::numeric_limits<long long>::min()}};
+  // The cells the stored boxes cover, per axis (none yet: first above last).
+  Cells first_ = kHighest, last_ = kLowest;
 };
 
 // Where a point lies in the old mesh: a quad and its (s, t) there.
